@@ -1,0 +1,172 @@
+#pragma once
+// Components: one class, one constructor taking a Context, one registration
+// macro. The same class runs composed in a container process, alone
+// (`dockline run`), or inside a test.
+#include <spdlog/logger.h>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "dockline/core/clock.hpp"
+#include "dockline/core/error.hpp"
+#include "dockline/core/executor.hpp"
+#include "dockline/core/names.hpp"
+#include "dockline/core/params.hpp"
+#include "dockline/core/pubsub.hpp"
+#include "dockline/core/topic.hpp"
+
+namespace dockline {
+
+enum class NodeState : uint8_t { Configuring = 0, Active = 1, Error = 2, Finished = 3 };
+const char* node_state_name(NodeState s);
+
+struct ComponentConfig {
+  std::string type;                              // registered type, e.g. "examples::Talker"
+  std::string name;                              // node name
+  std::string ns;                                // namespace without leading '/' ("" = root)
+  std::vector<ParamAssignment> params;           // applied in order (files, then inline)
+  std::map<std::string, std::string> remaps;     // topic remaps: from -> to
+};
+
+class Component {
+ public:
+  virtual ~Component() = default;
+};
+
+class Context {
+ public:
+  // Validates the parameters against `schema` (throws Error listing every problem).
+  Context(const ComponentConfig& cfg, const ParamSchema& schema);
+  ~Context();
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+
+  const std::string& name() const { return cfg_.name; }
+  const std::string& ns() const { return cfg_.ns; }
+  const std::string& fqn() const { return fqn_; }
+  const std::string& type() const { return cfg_.type; }
+  spdlog::logger& log() { return *logger_; }
+  Params& params() { return *params_; }
+  Clock& clock();
+  Executor& executor() { return *exec_; }
+
+  // Resolves a declared topic name with this node's namespace and remaps.
+  std::string resolve(std::string_view topic) const;
+
+  template <Message T>
+  std::shared_ptr<Publisher<T>> publisher(const Topic<T>& t, std::optional<QosSpec> qos = {}) {
+    auto p = std::make_shared<Publisher<T>>(resolve(t.name), qos.value_or(t.qos));
+    track(p->topic_name(), p->counters_ptr(), true);
+    return p;
+  }
+  template <Message T>
+  Subscription<T>& subscribe(const Topic<T>& t, typename Subscription<T>::Callback cb,
+                             std::optional<QosSpec> qos = {}) {
+    auto s = std::make_unique<Subscription<T>>(resolve(t.name), qos.value_or(t.qos), *exec_, std::move(cb));
+    auto& ref = *s;
+    track(s->topic_name(), s->counters_ptr(), false);
+    std::lock_guard lk(m_);
+    subs_.push_back(std::move(s));
+    return ref;
+  }
+  // A timer on the component's clock (the simulator's in SIL).
+  std::shared_ptr<Timer> timer(double period_s, std::function<void()> cb) {
+    return exec_->add_timer(period_s, std::move(cb));
+  }
+  // Called before a runtime parameter change is applied; return an error text to refuse it.
+  void on_param_change(Params::Validator v) { params_->set_validator(std::move(v)); }
+  // Runs after an accepted runtime change has been stored.
+  void on_param_changed(std::function<void(const std::string& name)> fn) { changed_ = std::move(fn); }
+
+  NodeState state() const { return state_; }
+  void set_state(NodeState s, const std::string& reason = "");
+  // Keeps the component CONFIGURING after construction (it calls set_state(Active) itself).
+  void defer_activation() { defer_activation_ = true; }
+  bool activation_deferred() const { return defer_activation_; }
+  void count_dropped(uint64_t n = 1) { dropped_extra_ += n; }
+  void publish_heartbeat();
+
+ private:
+  void track(const std::string& topic, std::shared_ptr<EndpointCounters> c, bool pub);
+  void handle_param_request(const void* req);
+
+  ComponentConfig cfg_;
+  std::string fqn_;
+  std::shared_ptr<spdlog::logger> logger_;
+  std::unique_ptr<Params> params_;
+  std::unique_ptr<Executor> exec_;
+  std::mutex m_;
+  std::vector<std::unique_ptr<SubscriptionBase>> subs_;
+  std::vector<std::pair<std::string, std::shared_ptr<EndpointCounters>>> sub_counters_, pub_counters_;
+  std::function<void(const std::string&)> changed_;
+  std::atomic<NodeState> state_{NodeState::Configuring};
+  std::string reason_;
+  bool defer_activation_ = false;
+  std::atomic<uint64_t> dropped_extra_{0};
+  struct Internals;  // heartbeat, parameter service, timers
+  std::unique_ptr<Internals> in_;
+};
+
+struct ComponentInfo {
+  std::string type;
+  std::string description;
+  std::function<ParamSchema()> schema;
+  std::function<std::unique_ptr<Component>(Context&)> create;
+  std::string library;  // file it was loaded from ("" = linked in)
+};
+
+class Registry {
+ public:
+  static Registry& get();
+  bool add(ComponentInfo info);
+  const ComponentInfo* find(std::string_view type) const;
+  std::vector<const ComponentInfo*> all() const;
+  // dlopen()s one plugin library; throws Error naming the file and dlerror().
+  void load_library(const std::string& path);
+  // Loads every libdockline_*.so in the plugin folders: $DOCKLINE_PLUGIN_PATH
+  // (colon-separated), then <executable>/../lib/dockline.
+  void load_plugins();
+  static std::vector<std::string> plugin_dirs();
+
+ private:
+  mutable std::mutex m_;
+  std::map<std::string, ComponentInfo, std::less<>> infos_;
+  std::vector<std::string> loaded_;
+  std::string loading_;
+};
+
+// Runs one component: builds its Context, constructs it, spins its executor.
+class ComponentHost {
+ public:
+  explicit ComponentHost(const ComponentConfig& cfg);  // throws Error on unknown type or bad params
+  ~ComponentHost();
+  void start();       // executor thread on; state ACTIVE unless deferred
+  void stop();        // executor off; state FINISHED published
+  Context& context() { return *ctx_; }
+  Component& component() { return *comp_; }
+
+ private:
+  std::unique_ptr<Context> ctx_;
+  std::unique_ptr<Component> comp_;
+};
+
+// The full name of a node: "/ns/name" (or "/name").
+std::string node_fqn(std::string_view ns, std::string_view name);
+
+}  // namespace dockline
+
+#define DOCKLINE_CONCAT_(a, b) a##b
+#define DOCKLINE_CONCAT(a, b) DOCKLINE_CONCAT_(a, b)
+// Registers a component class under a type name. The class needs
+// `static dockline::ParamSchema schema()` and a constructor taking `dockline::Context&`.
+#define DOCKLINE_REGISTER_COMPONENT(Class, TypeName, Description)                          \
+  namespace {                                                                           \
+  const bool DOCKLINE_CONCAT(dockline_registered_, __LINE__) = ::dockline::Registry::get().add( \
+      {TypeName, Description, &Class::schema,                                           \
+       [](::dockline::Context& c) -> std::unique_ptr<::dockline::Component> { return std::make_unique<Class>(c); }, \
+       ""});                                                                            \
+  }

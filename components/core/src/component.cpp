@@ -1,0 +1,312 @@
+#include "dockline/core/component.hpp"
+
+#include <dirent.h>
+#include <dlfcn.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <climits>
+#include <cstdlib>
+#include <filesystem>
+
+#include "dockline/core/error.hpp"
+#include "dockline/core/log.hpp"
+#include "dockline/core/runtime.hpp"
+#include "dockline/topics.hpp"
+
+namespace dockline {
+
+const char* node_state_name(NodeState s) {
+  switch (s) {
+    case NodeState::Configuring: return "configuring";
+    case NodeState::Active: return "active";
+    case NodeState::Error: return "error";
+    case NodeState::Finished: return "finished";
+  }
+  return "?";
+}
+
+std::string node_fqn(std::string_view ns, std::string_view name) {
+  while (!ns.empty() && ns.front() == '/') ns.remove_prefix(1);
+  while (!ns.empty() && ns.back() == '/') ns.remove_suffix(1);
+  return ns.empty() ? "/" + std::string(name) : "/" + std::string(ns) + "/" + std::string(name);
+}
+
+// ---- context -------------------------------------------------------------------
+
+struct Context::Internals {
+  std::shared_ptr<Publisher<topics::m::Heartbeat>> heartbeat;
+  std::shared_ptr<Publisher<topics::m::ParamReply>> reply;
+  std::shared_ptr<Publisher<topics::m::ParameterEvent>> events;
+  std::unique_ptr<Subscription<topics::m::ParamRequest>> requests;
+  std::shared_ptr<Timer> heartbeat_timer;
+  std::mutex hb_m;
+};
+
+Context::Context(const ComponentConfig& cfg, const ParamSchema& schema)
+    : cfg_(cfg), fqn_(node_fqn(cfg.ns, cfg.name)), in_(std::make_unique<Internals>()) {
+  if (auto e = check_name(cfg_.name); !e.empty() || cfg_.name.find('/') != std::string::npos)
+    throw Error("component name '" + cfg_.name + "': " + (e.empty() ? "must not contain '/'" : e));
+  if (!cfg_.ns.empty())
+    if (auto e = check_name(cfg_.ns); !e.empty()) throw Error("namespace '" + cfg_.ns + "': " + e);
+  params_ = std::make_unique<Params>(schema, cfg_.params, fqn_);
+  logger_ = get_logger(fqn_);
+  auto& rt = Runtime::get();
+  exec_ = std::make_unique<Executor>(fqn_, rt.clock());
+  in_->heartbeat = std::make_shared<Publisher<topics::m::Heartbeat>>(topics::kHeartbeat.name, topics::kHeartbeat.qos);
+  in_->reply = std::make_shared<Publisher<topics::m::ParamReply>>(topics::kParamReply.name, topics::kParamReply.qos);
+  in_->events =
+      std::make_shared<Publisher<topics::m::ParameterEvent>>(topics::kParameterEvents.name, topics::kParameterEvents.qos);
+  in_->requests = std::make_unique<Subscription<topics::m::ParamRequest>>(
+      topics::kParamRequest.name, topics::kParamRequest.qos, *exec_,
+      [this](const MsgPtr<topics::m::ParamRequest>& r) { handle_param_request(r.get()); });
+  // Health goes out on the wall clock: it says the process is alive, whatever the sim does.
+  in_->heartbeat_timer = exec_->add_timer(1.0, [this] { publish_heartbeat(); }, true);
+  publish_heartbeat();
+}
+
+Context::~Context() {
+  exec_->stop();
+  in_->heartbeat_timer->cancel();
+  in_->requests.reset();
+  {
+    std::lock_guard lk(m_);
+    subs_.clear();
+  }
+}
+
+Clock& Context::clock() { return Runtime::get().clock(); }
+
+std::string Context::resolve(std::string_view topic) const {
+  std::string resolved = resolve_name(cfg_.ns, cfg_.name, topic);
+  return apply_remaps(cfg_.remaps, cfg_.ns, cfg_.name, topic, resolved);
+}
+
+void Context::track(const std::string& topic, std::shared_ptr<EndpointCounters> c, bool pub) {
+  std::lock_guard lk(m_);
+  (pub ? pub_counters_ : sub_counters_).emplace_back(topic, std::move(c));
+}
+
+void Context::set_state(NodeState s, const std::string& reason) {
+  {
+    std::lock_guard lk(in_->hb_m);
+    if (state_ == s && reason_ == reason) return;
+    state_ = s;
+    reason_ = reason;
+  }
+  if (s == NodeState::Error) logger_->error("state error: {}", reason);
+  else logger_->info("state {}{}{}", node_state_name(s), reason.empty() ? "" : ": ", reason);
+  publish_heartbeat();
+}
+
+void Context::publish_heartbeat() {
+  auto& rt = Runtime::get();
+  auto m = make_msg<topics::m::Heartbeat>();
+  m->header.stamp_ns = Clock::wall_ns();
+  set_string(m->header.frame_id, "");
+  set_string(m->node, fqn_);
+  set_string(m->type, cfg_.type);
+  set_string(m->host, rt.host());
+  m->pid = rt.pid();
+  {
+    std::lock_guard lk(in_->hb_m);
+    m->state = static_cast<uint8_t>(state_.load());
+    set_string(m->reason, reason_);
+  }
+  const auto& st = exec_->stats();
+  m->callbacks = st.callbacks;
+  m->callback_time_mean_s = st.callbacks ? st.total_s / static_cast<double>(st.callbacks) : 0.0;
+  m->callback_time_max_s = st.max_s;
+  m->dropped = dropped_extra_;
+  std::lock_guard lk(m_);
+  auto fill = [](auto& seq, const auto& list, uint64_t& total, uint64_t& dropped) {
+    auto* b = seq_resize(seq, list.size());
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      set_string(b[i].topic, list[i].first);
+      b[i].count = list[i].second->count;
+      b[i].dropped = list[i].second->dropped;
+      total += b[i].count;
+      dropped += b[i].dropped;
+    }
+  };
+  fill(m->subscriptions, sub_counters_, m->received, m->dropped);
+  fill(m->publications, pub_counters_, m->published, m->dropped);
+  in_->heartbeat->publish(std::move(m));
+}
+
+void Context::handle_param_request(const void* p) {
+  const auto* r = static_cast<const topics::m::ParamRequest*>(p);
+  if (get_string(r->node) != fqn_) return;
+  auto reply = make_msg<topics::m::ParamReply>();
+  reply->request_id = r->request_id;
+  set_string(reply->node, fqn_);
+  set_string(reply->error, "");
+  std::vector<const ParamSpec*> out;
+  std::string error;
+  const std::string name(get_string(r->name));
+  switch (r->op) {
+    case dockline_msgs_msg_dds__ParamRequest__OP_LIST:
+      for (auto& s : params_->schema().specs()) out.push_back(&s);
+      break;
+    case dockline_msgs_msg_dds__ParamRequest__OP_GET:
+      if (auto* s = params_->schema().find(name)) out.push_back(s);
+      else error = "unknown parameter '" + name + "'";
+      break;
+    case dockline_msgs_msg_dds__ParamRequest__OP_SET: {
+      ParamValue old;
+      if (auto e = params_->set(name, std::string(get_string(r->value)), &old)) {
+        error = *e;
+        logger_->warn("parameter change from {} refused: {}", get_string(r->client), error);
+      } else {
+        out.push_back(params_->schema().find(name));
+        auto ev = make_msg<topics::m::ParameterEvent>();
+        ev->header.stamp_ns = clock().now_ns();
+        set_string(ev->header.frame_id, "");
+        set_string(ev->node, fqn_);
+        set_string(ev->name, name);
+        set_string(ev->old_value, to_yaml_text(old));
+        set_string(ev->new_value, to_yaml_text(params_->value(name)));
+        set_string(ev->client, get_string(r->client));
+        logger_->info("parameter {} = {} (was {}, set by {})", name, to_yaml_text(params_->value(name)),
+                      to_yaml_text(old), get_string(r->client));
+        in_->events->publish(std::move(ev));
+        if (changed_) changed_(name);
+      }
+      break;
+    }
+    default:
+      error = "unknown operation " + std::to_string(r->op);
+  }
+  reply->ok = error.empty();
+  set_string(reply->error, error);
+  auto* b = seq_resize(reply->params, out.size());
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const ParamSpec& s = *out[i];
+    set_string(b[i].name, s.name);
+    b[i].type = static_cast<uint8_t>(s.type);
+    set_string(b[i].value, to_yaml_text(params_->value(s.name)));
+    set_string(b[i].unit, s.unit);
+    set_string(b[i].description, s.description);
+    set_string(b[i].min, s.min ? bound_text(s, *s.min) : "");
+    set_string(b[i].max, s.max ? bound_text(s, *s.max) : "");
+    b[i].read_only = s.read_only;
+  }
+  in_->reply->publish(std::move(reply));
+}
+
+// ---- registry ------------------------------------------------------------------
+
+Registry& Registry::get() {
+  static Registry r;
+  return r;
+}
+
+bool Registry::add(ComponentInfo info) {
+  std::lock_guard lk(m_);
+  info.library = loading_;
+  auto [it, inserted] = infos_.emplace(info.type, info);
+  if (!inserted && it->second.library != info.library) {
+    // Two libraries claim one type name: keep the first, say so.
+    fprintf(stderr, "dockline: component type '%s' from %s is already registered by %s; ignored\n",
+            info.type.c_str(), info.library.c_str(), it->second.library.c_str());
+  }
+  return inserted;
+}
+
+const ComponentInfo* Registry::find(std::string_view type) const {
+  std::lock_guard lk(m_);
+  auto it = infos_.find(type);
+  return it == infos_.end() ? nullptr : &it->second;
+}
+
+std::vector<const ComponentInfo*> Registry::all() const {
+  std::lock_guard lk(m_);
+  std::vector<const ComponentInfo*> out;
+  for (auto& [k, v] : infos_) out.push_back(&v);
+  return out;
+}
+
+void Registry::load_library(const std::string& path) {
+  std::string canon = std::filesystem::weakly_canonical(path).string();
+  {
+    std::lock_guard lk(m_);
+    if (std::find(loaded_.begin(), loaded_.end(), canon) != loaded_.end()) return;
+    loading_ = canon;
+  }
+  void* h = dlopen(canon.c_str(), RTLD_NOW | RTLD_LOCAL);
+  std::lock_guard lk(m_);
+  loading_.clear();
+  if (!h) throw Error("cannot load component library " + path + ": " + dlerror());
+  loaded_.push_back(canon);
+}
+
+std::vector<std::string> Registry::plugin_dirs() {
+  std::vector<std::string> dirs;
+  if (const char* p = std::getenv("DOCKLINE_PLUGIN_PATH")) {
+    std::string s(p);
+    std::size_t a = 0;
+    while (a <= s.size()) {
+      auto b = s.find(':', a);
+      if (b == std::string::npos) b = s.size();
+      if (b > a) dirs.push_back(s.substr(a, b - a));
+      a = b + 1;
+    }
+  }
+  char buf[PATH_MAX];
+  ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n > 0) {
+    buf[n] = 0;
+    dirs.push_back((std::filesystem::path(buf).parent_path().parent_path() / "lib" / "dockline").string());
+  }
+  return dirs;
+}
+
+void Registry::load_plugins() {
+  for (auto& d : plugin_dirs()) {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(d, ec)) continue;
+    std::vector<std::string> files;
+    for (auto& e : std::filesystem::directory_iterator(d, ec)) {
+      auto fn = e.path().filename().string();
+      if (fn.starts_with("libdockline_") && fn.ends_with(".so")) files.push_back(e.path().string());
+    }
+    std::sort(files.begin(), files.end());
+    for (auto& f : files) load_library(f);
+  }
+}
+
+// ---- host ----------------------------------------------------------------------
+
+ComponentHost::ComponentHost(const ComponentConfig& cfg) {
+  const ComponentInfo* info = Registry::get().find(cfg.type);
+  if (!info) {
+    std::string known;
+    for (auto* i : Registry::get().all()) known += (known.empty() ? "" : ", ") + i->type;
+    throw Error("unknown component type '" + cfg.type + "' (known: " + (known.empty() ? "none" : known) + ")");
+  }
+  ctx_ = std::make_unique<Context>(cfg, info->schema());
+  try {
+    comp_ = info->create(*ctx_);
+  } catch (const std::exception& e) {
+    throw Error(ctx_->fqn() + ": configuration failed: " + e.what());
+  }
+}
+
+ComponentHost::~ComponentHost() {
+  stop();
+  comp_.reset();
+  ctx_.reset();
+}
+
+void ComponentHost::start() {
+  if (!ctx_->activation_deferred() && ctx_->state() == NodeState::Configuring) ctx_->set_state(NodeState::Active);
+  ctx_->executor().start_thread();
+}
+
+void ComponentHost::stop() {
+  if (!ctx_) return;
+  ctx_->executor().stop();
+  if (ctx_->state() != NodeState::Finished) ctx_->set_state(NodeState::Finished);
+}
+
+}  // namespace dockline

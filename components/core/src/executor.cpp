@@ -1,0 +1,123 @@
+#include "dockline/core/executor.hpp"
+
+#include <algorithm>
+
+#include "dockline/core/error.hpp"
+#include "dockline/core/runtime.hpp"
+
+namespace dockline {
+
+namespace {
+// With sim-time timers the executor is woken by every clock update; this cap only
+// bounds how long a missed wake-up could delay them.
+constexpr int64_t kMaxWaitNs = 50'000'000;
+}  // namespace
+
+Executor::Executor(std::string name, Clock& clock) : name_(std::move(name)), clock_(clock) {
+  dds_entity_t pp = Runtime::get().participant();
+  waitset_ = dds_check(dds_create_waitset(pp), "create waitset for " + name_);
+  wake_ = dds_check(dds_create_guardcondition(pp), "create guard condition for " + name_);
+  dds_check(dds_waitset_attach(waitset_, wake_, 0), "attach guard condition");
+  if (clock_.source() == ClockSource::Sim) clock_listener_ = clock_.add_listener([this] { wake(); });
+}
+
+Executor::~Executor() {
+  stop();
+  if (clock_listener_) clock_.remove_listener(clock_listener_);
+  dds_delete(waitset_);
+  dds_delete(wake_);
+}
+
+void Executor::attach(dds_entity_t cond, Waitable* w) {
+  dds_check(dds_waitset_attach(waitset_, cond, reinterpret_cast<dds_attach_t>(w)), "attach to " + name_);
+}
+
+void Executor::detach(dds_entity_t cond) { dds_waitset_detach(waitset_, cond); }
+
+std::shared_ptr<Timer> Executor::add_timer(double period_s, std::function<void()> cb, bool wall) {
+  if (!(period_s > 0)) throw Error("timer period must be > 0 s (got " + std::to_string(period_s) + ")");
+  auto t = std::make_shared<Timer>();
+  t->period_ns_ = static_cast<int64_t>(period_s * 1e9);
+  t->sim_time_ = !wall && clock_.source() == ClockSource::Sim;
+  t->cb_ = std::move(cb);
+  {
+    std::lock_guard lk(timers_m_);
+    timers_.push_back(t);
+  }
+  wake();
+  return t;
+}
+
+void Executor::wake() { dds_set_guardcondition(wake_, true); }
+
+int64_t Executor::fire_timers() {
+  std::vector<std::shared_ptr<Timer>> due;
+  int64_t wait = kMaxWaitNs;
+  {
+    std::lock_guard lk(timers_m_);
+    std::erase_if(timers_, [](auto& t) { return t->cancelled(); });
+    for (auto& t : timers_) {
+      if (t->sim_time_ && !clock_.started()) continue;
+      int64_t now = t->sim_time_ ? clock_.now_ns() : Clock::steady_ns();
+      if (t->first_) {
+        t->first_ = false;
+        t->next_ns_ = now + t->period_ns_;
+      }
+      if (now >= t->next_ns_) {
+        due.push_back(t);
+        t->next_ns_ += t->period_ns_;
+        // Far behind (process stalled, or sim time jumped): resynchronise instead of bursting.
+        if (now - t->next_ns_ > 10 * t->period_ns_) t->next_ns_ = now + t->period_ns_;
+      }
+      if (!t->sim_time_) wait = std::min(wait, std::max<int64_t>(0, t->next_ns_ - now));
+      else if (now >= t->next_ns_) wait = 0;
+    }
+  }
+  for (auto& t : due) {
+    if (t->cancelled()) continue;
+    int64_t t0 = Clock::steady_ns();
+    t->cb_();
+    stats_.add(static_cast<double>(Clock::steady_ns() - t0) * 1e-9);
+  }
+  return due.empty() ? wait : 0;
+}
+
+void Executor::spin_once(double timeout_s) {
+  int64_t wait = fire_timers();
+  wait = std::min<int64_t>(wait, static_cast<int64_t>(timeout_s * 1e9));
+  dds_attach_t xs[64];
+  dds_return_t n = dds_waitset_wait(waitset_, xs, 64, wait);
+  if (n <= 0) return;
+  bool woke = false;
+  for (int i = 0; i < std::min<int>(n, 64); ++i) {
+    if (xs[i] == 0) {
+      woke = true;
+      continue;
+    }
+    reinterpret_cast<Waitable*>(xs[i])->execute();
+  }
+  if (woke) {
+    bool b;
+    dds_take_guardcondition(wake_, &b);
+  }
+}
+
+void Executor::spin() {
+  running_ = true;
+  while (!stop_) spin_once(0.5);
+  running_ = false;
+}
+
+void Executor::start_thread() {
+  if (thread_.joinable()) return;
+  stop_ = false;
+  thread_ = std::thread([this] { spin(); });
+}
+
+void Executor::stop() {
+  stop_ = true;
+  wake();
+  if (thread_.joinable() && thread_.get_id() != std::this_thread::get_id()) thread_.join();
+}
+
+}  // namespace dockline

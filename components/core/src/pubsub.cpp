@@ -1,0 +1,214 @@
+#include "dockline/core/pubsub.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <thread>
+
+#include "dockline/core/error.hpp"
+#include "dockline/core/names.hpp"
+#include "dockline/core/runtime.hpp"
+
+namespace dockline {
+
+// ---- intra-process bus ------------------------------------------------------
+
+void IntraTopic::add(IntraEndpoint* e) {
+  std::shared_ptr<const void> last;
+  {
+    std::lock_guard lk(m_);
+    subs_.push_back(e);
+    last = last_latched_;
+  }
+  // A late-joining latched subscriber gets the last latched sample, as DDS would.
+  if (last && e->wants_latched()) e->deliver_local(last);
+}
+
+void IntraTopic::remove(IntraEndpoint* e) {
+  std::lock_guard lk(m_);
+  std::erase(subs_, e);
+}
+
+std::size_t IntraTopic::deliver(const std::shared_ptr<const void>& s, bool reliable_writer, bool latched_writer) {
+  std::lock_guard lk(m_);
+  if (latched_writer) last_latched_ = s;
+  std::size_t n = 0;
+  for (auto* e : subs_) {
+    // Offered/requested rule: a best-effort writer does not match a reliable reader.
+    if (e->reliable() && !reliable_writer) continue;
+    e->deliver_local(s);
+    ++n;
+  }
+  return n;
+}
+
+std::shared_ptr<IntraTopic> IntraBus::topic(const std::string& dds_name, const dds_topic_descriptor_t* desc) {
+  std::lock_guard lk(m_);
+  auto& t = topics_[dds_name];
+  if (!t) t = std::make_shared<IntraTopic>(desc);
+  if (std::strcmp(t->desc->m_typename, desc->m_typename) != 0)
+    throw Error("topic '" + from_dds_topic(dds_name) + "' is used with type " + t->desc->m_typename + " and " +
+                desc->m_typename + " in one process");
+  return t;
+}
+
+// ---- publisher ---------------------------------------------------------------
+
+PublisherBase::PublisherBase(const std::string& ros_name, const dds_topic_descriptor_t* desc, const QosSpec& qos)
+    : name_(ros_name), qos_(qos), counters_(std::make_shared<EndpointCounters>()) {
+  if (auto e = check_name(ros_name); !e.empty()) throw Error("publisher: " + e);
+  auto& rt = Runtime::get();
+  std::string dds = to_dds_topic(ros_name);
+  dds_entity_t topic = rt.topic(dds, desc);
+  auto q = make_qos(qos_);
+  writer_ = dds_create_writer(rt.participant(), topic, q.get(), nullptr);
+  if (writer_ < 0) throw Error("cannot create writer for " + ros_name + ": " + dds_strretcode(writer_));
+  intra_ = rt.bus().topic(dds, desc);
+}
+
+PublisherBase::~PublisherBase() {
+  if (writer_ > 0) dds_delete(writer_);
+}
+
+uint32_t PublisherBase::remote_readers() const {
+  dds_publication_matched_status_t st{};
+  if (dds_get_publication_matched_status(writer_, &st) < 0) return 0;
+  return st.current_count;
+}
+
+bool PublisherBase::wait_for_readers(uint32_t n, double timeout_s) const {
+  auto deadline = Clock::steady_ns() + static_cast<int64_t>(timeout_s * 1e9);
+  dds_entity_t ws = dds_create_waitset(Runtime::get().participant());
+  dds_set_status_mask(writer_, DDS_PUBLICATION_MATCHED_STATUS);
+  dds_waitset_attach(ws, writer_, 0);
+  bool ok = false;
+  while (true) {
+    if (remote_readers() >= n) { ok = true; break; }
+    int64_t left = deadline - Clock::steady_ns();
+    if (left <= 0) break;
+    dds_waitset_wait(ws, nullptr, 0, std::min<int64_t>(left, DDS_MSECS(100)));
+  }
+  dds_delete(ws);
+  return ok;
+}
+
+bool PublisherBase::publish_raw(const std::shared_ptr<const void>& sample) {
+  counters_->count++;
+  intra_->deliver(sample, is_reliable(qos_.profile), is_transient_local(qos_.profile));
+  // Volatile samples with no remote reader have nobody to go to over DDS: skip the
+  // serialisation. Transient-local ones are kept by the writer for late joiners.
+  if (!is_transient_local(qos_.profile) && remote_readers() == 0) return true;
+  dds_return_t rc = dds_write(writer_, sample.get());
+  if (rc < 0) {
+    counters_->dropped++;
+    return false;
+  }
+  return true;
+}
+
+// ---- subscription -------------------------------------------------------------
+
+SubscriptionBase::SubscriptionBase(const std::string& ros_name, const dds_topic_descriptor_t* desc,
+                                   const QosSpec& qos, Executor& exec)
+    : name_(ros_name), desc_(desc), qos_(qos), exec_(exec), counters_(std::make_shared<EndpointCounters>()) {
+  if (auto e = check_name(ros_name); !e.empty()) throw Error("subscription: " + e);
+  auto& rt = Runtime::get();
+  std::string dds = to_dds_topic(ros_name);
+  dds_entity_t topic = rt.topic(dds, desc);
+  auto q = make_qos(qos_);
+  reader_ = dds_create_reader(rt.participant(), topic, q.get(), nullptr);
+  if (reader_ < 0) throw Error("cannot create reader for " + ros_name + ": " + dds_strretcode(reader_));
+  readcond_ = dds_check(dds_create_readcondition(reader_, DDS_ANY_STATE), "read condition for " + ros_name);
+  guard_ = dds_check(dds_create_guardcondition(rt.participant()), "guard condition for " + ros_name);
+  int32_t depth = qos_.depth > 0 ? qos_.depth : default_depth(qos_.profile);
+  max_queue_ = static_cast<std::size_t>(std::max(1, depth));
+  intra_ = rt.bus().topic(dds, desc);
+}
+
+void SubscriptionBase::activate() {
+  exec_.attach(readcond_, this);
+  exec_.attach(guard_, this);
+  intra_->add(this);
+}
+
+void SubscriptionBase::deactivate() {
+  if (!intra_) return;
+  intra_->remove(this);
+  exec_.detach(readcond_);
+  exec_.detach(guard_);
+  intra_.reset();
+}
+
+SubscriptionBase::~SubscriptionBase() {
+  deactivate();
+  if (reader_ > 0) dds_delete(reader_);
+  if (guard_ > 0) dds_delete(guard_);
+}
+
+uint32_t SubscriptionBase::remote_writers() const {
+  dds_subscription_matched_status_t st{};
+  if (dds_get_subscription_matched_status(reader_, &st) < 0) return 0;
+  return st.current_count;
+}
+
+bool SubscriptionBase::wait_for_writers(uint32_t n, double timeout_s) const {
+  auto deadline = Clock::steady_ns() + static_cast<int64_t>(timeout_s * 1e9);
+  while (remote_writers() < n) {
+    if (Clock::steady_ns() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+
+void SubscriptionBase::deliver_local(const std::shared_ptr<const void>& sample) {
+  {
+    std::lock_guard lk(qm_);
+    if (queue_.size() >= max_queue_) {
+      queue_.pop_front();  // keep-last semantics: the oldest goes
+      counters_->dropped++;
+    }
+    queue_.push_back(sample);
+  }
+  dds_set_guardcondition(guard_, true);
+}
+
+void SubscriptionBase::run(const std::shared_ptr<const void>& sample) {
+  counters_->count++;
+  int64_t t0 = Clock::steady_ns();
+  invoke(sample);
+  exec_.add_stats(static_cast<double>(Clock::steady_ns() - t0) * 1e-9);
+}
+
+void SubscriptionBase::execute() {
+  bool b;
+  dds_take_guardcondition(guard_, &b);
+  while (true) {
+    std::shared_ptr<const void> s;
+    {
+      std::lock_guard lk(qm_);
+      if (queue_.empty()) break;
+      s = std::move(queue_.front());
+      queue_.pop_front();
+    }
+    run(s);
+  }
+  // Samples from other processes: deserialised into a sample we own, then shared.
+  while (true) {
+    void* p = dds_alloc(desc_->m_size);
+    std::memset(p, 0, desc_->m_size);
+    void* buf[1] = {p};
+    dds_sample_info_t info;
+    dds_return_t n = dds_take(reader_, buf, &info, 1, 1);
+    if (n <= 0 || !info.valid_data) {
+      free_sample(p, desc_);
+      if (n <= 0) break;
+      continue;
+    }
+    const auto* d = desc_;
+    run(std::shared_ptr<const void>(p, [d](const void* q) { free_sample(const_cast<void*>(q), d); }));
+  }
+  dds_sample_lost_status_t lost{};
+  if (dds_get_sample_lost_status(reader_, &lost) == 0 && lost.total_count_change > 0)
+    counters_->dropped += static_cast<uint64_t>(lost.total_count_change);
+}
+
+}  // namespace dockline

@@ -1,0 +1,64 @@
+#pragma once
+// Run-time reflection over the idlc-generated C types of dockline_msgs: field tables with
+// offsets and units, the IDL schema of each type (for MCAP "omgidl" channels and the
+// CLI), and JSON / YAML printers. The tables are generated from the .idl files by
+// idl/gen_reflection.py; the printers walk them (reflect_print.cpp).
+#include <dds/dds.h>
+
+#include <cstddef>
+#include <span>
+#include <string>
+#include <string_view>
+
+namespace dockline::reflect {
+
+enum class Kind { Bool, Char, Octet, Int8, UInt8, Int16, UInt16, Int32, UInt32, Int64, UInt64, Float, Double, String, BoundedString, Struct };
+
+struct TypeInfo;
+
+// One member of an idlc C struct. A member is a single element, a fixed array of
+// array_len elements, a sequence of elements, or a fixed array of sequences.
+struct Field {
+  const char* name;
+  Kind kind;                    // kind of one element
+  std::size_t offset;           // offsetof in the idlc C struct
+  std::size_t array_len;        // 0: not a fixed array; else element count (multi-dimensional arrays flattened)
+  bool is_sequence;             // dds_sequence_* of elements of `kind`
+  std::size_t bound;            // string<N>: N, else 0
+  const TypeInfo* struct_type;  // for Kind::Struct elements
+  const char* unit;             // from the [..] comment, "" if none
+  const char* doc;              // rest of the comment
+};
+
+// An IDL constant; value is the IDL literal (integers in decimal, strings quoted).
+struct Constant { const char* name; const char* type; const char* value; };
+
+struct TypeInfo {
+  const char* dds_name;         // "dockline_msgs::msg::dds_::Header_"
+  const char* ros_name;         // "dockline_msgs/msg/Header"  (ROS 2 style, trailing '_' dropped)
+  const char* c_name;           // "dockline_msgs_msg_dds__Header_"
+  std::size_t size;             // sizeof
+  const dds_topic_descriptor_t* desc;
+  std::span<const Field> fields;
+  std::span<const Constant> constants;  // constants whose name starts with "<Struct>_" e.g. Heartbeat__STATE_ACTIVE for Heartbeat_
+  const char* idl_schema;       // self-contained IDL text defining this type and everything it depends on (no #include), modules included; usable as an MCAP `omgidl` schema
+};
+
+// All types of dockline_msgs, in definition order (a type comes after those it uses).
+std::span<const TypeInfo* const> all_types();
+
+// Accepts dds_name, ros_name, c_name or short name ("Header" / "Header_"); nullptr if unknown.
+const TypeInfo* find_type(std::string_view name);
+
+// Size of one element of f in memory (a sequence's or array's element; bounded strings N+1).
+std::size_t element_size(const Field& f);
+
+// One line of JSON. NaN and infinities print as null, strings are escaped (invalid UTF-8
+// bytes as \u00XX), doubles and floats with the shortest text that reads back exactly.
+std::string to_json(const TypeInfo& t, const void* sample);
+
+// Multi-line YAML in the style of `ros2 topic echo`; sequences longer than max_seq are
+// elided as '[N elements]' (0 = no limit). Each line ends with '\n'.
+std::string to_yaml(const TypeInfo& t, const void* sample, std::size_t max_seq = 16);
+
+}  // namespace dockline::reflect

@@ -1,0 +1,32 @@
+find_package(Catch2 REQUIRED)
+include(Catch)
+
+dockline_add_component(test_components TEST SOURCES components/test_components.cpp)
+
+add_library(dockline_test_main STATIC support/test_main.cpp support/test_support.cpp)
+target_include_directories(dockline_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(dockline_test_main PUBLIC Catch2::Catch2 dockline_bringup dockline_core)
+target_compile_definitions(dockline_test_main PUBLIC
+  DOCKLINE_BIN="$<TARGET_FILE:dockline>"
+  DOCKLINE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  DOCKLINE_TEST_PLUGIN_DIR="${DOCKLINE_TEST_PLUGIN_DIR}")
+
+# Each test executable gets its own DDS domain, so parallel tests never hear each other;
+# DDS stays on loopback (config/dds/loopback.xml, set by support/test_main.cpp).
+set(_domain 10)
+function(dockline_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE dockline_test_main)
+  add_dependencies(${name} dockline test_components)
+  math(EXPR _d "${_domain} + 1")
+  set(_domain ${_d} PARENT_SCOPE)
+  # (one variable only: catch_discover_tests splits lists; test_main sets the rest)
+  catch_discover_tests(${name} PROPERTIES ENVIRONMENT "ROS_DOMAIN_ID=${_d}" TEST_PREFIX "${name}:")
+endfunction()
+
+dockline_test(unit_names_qos unit/test_names_qos.cpp)
+dockline_test(unit_params unit/test_params.cpp)
+dockline_test(unit_launch unit/test_launch.cpp)
+dockline_test(unit_msgs_reflect unit/test_msgs_reflect.cpp)
+dockline_test(int_pubsub integration/test_pubsub.cpp)
+dockline_test(int_launch integration/test_launch_run.cpp)

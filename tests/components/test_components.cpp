@@ -1,0 +1,83 @@
+// Example components used by the runtime's tests (not part of the product).
+#include <atomic>
+
+#include "dockline/core/component.hpp"
+#include "dockline/topics.hpp"
+
+namespace dockline::test {
+
+using Blob = topics::m::Blob;
+inline constexpr Topic<Blob> kChatter{"chatter", {QosProfile::ReliableState, 10}};
+inline constexpr Topic<Blob> kHeard{"heard", {QosProfile::ReliableState, 10}};
+
+// Publishes Blob samples on `chatter` at `rate`.
+class Talker : public Component {
+ public:
+  static ParamSchema schema() {
+    return ParamSchema()
+        .add_double("rate", 10.0, "Hz", "publish rate (runtime changes above 200 Hz are refused)")
+        .range(0.1, 1000)
+        .add_int("payload_size", 16, "B", "bytes of payload per sample")
+        .range(0, 16 << 20)
+        .read_only()
+        .add_string("mode", "count", "what the payload holds")
+        .choices({"count", "zeros"});
+  }
+  explicit Talker(Context& ctx) : ctx_(ctx), pub_(ctx.publisher(kChatter)) {
+    ctx.on_param_change([](const std::string& name, const ParamValue& v) -> std::optional<std::string> {
+      if (name == "rate" && std::get<double>(v) > 200.0) return "rate above 200 Hz would flood the test link";
+      return std::nullopt;
+    });
+    ctx.on_param_changed([this](const std::string& name) {
+      if (name == "rate") timer_->set_period(static_cast<int64_t>(1e9 / ctx_.params().get<double>("rate")));
+    });
+    timer_ = ctx.timer(1.0 / ctx.params().get<double>("rate"), [this] { tick(); });
+  }
+
+ private:
+  void tick() {
+    auto m = make_msg<Blob>();
+    m->header.stamp_ns = ctx_.clock().now_ns();
+    set_string(m->header.frame_id, "talker");
+    m->seq = seq_++;
+    m->send_time_ns = Clock::steady_ns();
+    auto* d = seq_resize(m->data, static_cast<std::size_t>(ctx_.params().get<int64_t>("payload_size")));
+    if (ctx_.params().get<std::string>("mode") == "count")
+      for (uint32_t i = 0; i < m->data._length; ++i) d[i] = static_cast<uint8_t>(m->seq + i);
+    pub_->publish(std::move(m));
+  }
+  Context& ctx_;
+  std::shared_ptr<Publisher<Blob>> pub_;
+  std::shared_ptr<Timer> timer_;
+  uint64_t seq_ = 0;
+};
+
+// Republishes every `chatter` sample on `heard` (same object: zero copy in-process).
+class Listener : public Component {
+ public:
+  static ParamSchema schema() {
+    return ParamSchema().add_bool("forward", true, "republish what it hears on `heard`");
+  }
+  explicit Listener(Context& ctx) : ctx_(ctx), pub_(ctx.publisher(kHeard)) {
+    ctx.subscribe(kChatter, [this](const MsgPtr<Blob>& m) {
+      if (ctx_.params().get<bool>("forward")) pub_->publish(m);
+    });
+  }
+
+ private:
+  Context& ctx_;
+  std::shared_ptr<Publisher<Blob>> pub_;
+};
+
+// Fails to configure: for the launcher's error paths.
+class Broken : public Component {
+ public:
+  static ParamSchema schema() { return ParamSchema().add_double("gain", std::nullopt, "dB", "required gain"); }
+  explicit Broken(Context&) { throw Error("hardware not found"); }
+};
+
+}  // namespace dockline::test
+
+DOCKLINE_REGISTER_COMPONENT(dockline::test::Talker, "test::Talker", "publishes Blob samples on chatter")
+DOCKLINE_REGISTER_COMPONENT(dockline::test::Listener, "test::Listener", "forwards chatter to heard")
+DOCKLINE_REGISTER_COMPONENT(dockline::test::Broken, "test::Broken", "always fails to configure")

@@ -1,0 +1,35 @@
+#pragma once
+// Shared helpers of the `dockline` command line tool.
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace dockline::cli {
+
+// Argument list with simple option parsing: flags and "--key value" pairs.
+class Args {
+ public:
+  Args(std::vector<std::string> a) : a_(std::move(a)) {}
+  bool flag(const std::string& name);                       // removes it when present
+  std::optional<std::string> option(const std::string& name, const std::string& alt = "");
+  double number(const std::string& name, double def, double lo, double hi);
+  std::vector<std::string>& rest() { return a_; }
+  void no_more_options() const;                             // throws on a leftover "--x"
+
+ private:
+  std::vector<std::string> a_;
+};
+
+// Initialises the runtime for a tool (domain from $ROS_DOMAIN_ID, process name).
+void init_runtime(const std::string& tool);
+
+int cmd_launch(Args a);
+int cmd_container(Args a);
+int cmd_run(Args a);
+int cmd_component(Args a);
+int cmd_topic(Args a);
+int cmd_node(Args a);
+int cmd_param(Args a);
+int cmd_bench(Args a);
+
+}  // namespace dockline::cli

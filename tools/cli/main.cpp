@@ -1,0 +1,111 @@
+// dockline: one binary for running and inspecting the system.
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "cli.hpp"
+#include "dockline/core/error.hpp"
+#include "dockline/core/runtime.hpp"
+
+namespace dockline::cli {
+
+static const char* kUsage = R"(usage: dockline COMMAND ...
+
+running
+  launch FILE [name:=value ...]      start the processes of a launch file
+  run TYPE [--name N] [--ns NS] [--params-file F ...] [-p key:=value ...]
+                                     run one component alone in this process
+  container --spec FILE              (used by launch) run the components of a spec
+  component list [-v]                registered component types and their parameters
+
+introspection (reads the DDS graph directly, no daemon)
+  topic list [-v]                    topics with types, writer/reader counts, QoS, hosts
+  topic info TOPIC                   writers and readers of one topic
+  topic echo TOPIC [-n N] [--json]   print samples (dockline types)
+  topic hz TOPIC [--window S] [-n N] rate, jitter and sizes of a topic
+  node list [-v]                     components from their heartbeats
+  param list NODE                    parameters of a component
+  param get NODE NAME
+  param set NODE NAME VALUE          change a parameter at run time (validated)
+
+benchmarks (last line: key=value pairs)
+  bench transport --size BYTES --rate HZ --duration S [--mode inter|intra]
+
+environment: ROS_DOMAIN_ID (default 0), CYCLONEDDS_URI (e.g. file://.../config/dds/loopback.xml),
+             DOCKLINE_PLUGIN_PATH (extra component folders), DOCKLINE_LOG_LEVEL (info)
+)";
+
+bool Args::flag(const std::string& name) {
+  for (auto it = a_.begin(); it != a_.end(); ++it)
+    if (*it == name) {
+      a_.erase(it);
+      return true;
+    }
+  return false;
+}
+
+std::optional<std::string> Args::option(const std::string& name, const std::string& alt) {
+  for (std::size_t i = 0; i < a_.size(); ++i)
+    if (a_[i] == name || (!alt.empty() && a_[i] == alt)) {
+      if (i + 1 >= a_.size()) throw Error("option " + a_[i] + " needs a value");
+      std::string v = a_[i + 1];
+      a_.erase(a_.begin() + static_cast<long>(i), a_.begin() + static_cast<long>(i) + 2);
+      return v;
+    }
+  return std::nullopt;
+}
+
+double Args::number(const std::string& name, double def, double lo, double hi) {
+  auto v = option(name);
+  if (!v) return def;
+  char* end = nullptr;
+  double d = std::strtod(v->c_str(), &end);
+  if (v->empty() || *end) throw Error(name + ": '" + *v + "' is not a number");
+  if (d < lo || d > hi) throw Error(name + ": " + *v + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return d;
+}
+
+void Args::no_more_options() const {
+  for (auto& s : a_)
+    if (s.size() > 1 && s[0] == '-' && !(s[1] >= '0' && s[1] <= '9')) throw Error("unknown option '" + s + "'");
+}
+
+void init_runtime(const std::string& tool) {
+  RuntimeOptions o;
+  o.process_name = "dockline " + tool;
+  Runtime::init(o);
+}
+
+}  // namespace dockline::cli
+
+int main(int argc, char** argv) {
+  using namespace dockline::cli;
+  std::vector<std::string> a(argv + 1, argv + argc);
+  if (a.empty() || a[0] == "-h" || a[0] == "--help" || a[0] == "help") {
+    std::fputs(kUsage, a.empty() ? stderr : stdout);
+    return a.empty() ? 2 : 0;
+  }
+  std::string cmd = a[0];
+  a.erase(a.begin());
+  int rc = 2;
+  try {
+    if (cmd == "launch") rc = cmd_launch(Args(a));
+    else if (cmd == "container") rc = cmd_container(Args(a));
+    else if (cmd == "run") rc = cmd_run(Args(a));
+    else if (cmd == "component") rc = cmd_component(Args(a));
+    else if (cmd == "topic") rc = cmd_topic(Args(a));
+    else if (cmd == "node") rc = cmd_node(Args(a));
+    else if (cmd == "param") rc = cmd_param(Args(a));
+    else if (cmd == "bench") rc = cmd_bench(Args(a));
+    else {
+      std::fprintf(stderr, "dockline: unknown command '%s'\n\n%s", cmd.c_str(), kUsage);
+      return 2;
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "dockline %s: %s\n", cmd.c_str(), e.what());
+    rc = 2;
+  }
+  dockline::Runtime::shutdown();
+  return rc;
+}

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Installs what dockline needs to build and run on Debian 12, idempotently, and
+# raises the socket buffer limits that large DDS samples need (where permitted).
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake ninja-build pkg-config python3
+  cyclonedds-dev cyclonedds-tools
+  libopencv-dev libopencv-contrib-dev libeigen3-dev libyaml-cpp-dev libspdlog-dev catch2
+  libaravis-dev aravis-tools libusb-1.0-0-dev
+)
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then missing+=("$p"); fi
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+else
+  echo "setup: all ${#PACKAGES[@]} packages present"
+fi
+
+# Cyclone asks for >= 20 MiB receive buffers (two full camera frames) in
+# config/dds/loopback.xml; a fresh kernel allows 4 MiB.
+want=33554432
+for key in net.core.rmem_max net.core.wmem_max; do
+  have=$(sysctl -n "$key" 2>/dev/null || echo 0)
+  if [ "$have" -lt "$want" ]; then
+    if $SUDO sysctl -q -w "$key=$want" >/dev/null 2>&1; then
+      echo "setup: raised $key from $have to $want"
+    else
+      echo "setup: WARNING: cannot raise $key (now $have); DDS participants using config/dds/loopback.xml" \
+           "will fail to start. Run as root: sysctl -w $key=$want" >&2
+    fi
+  fi
+done
