@@ -25,7 +25,9 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 
 add_compile_options(
-  "$<$<COMPILE_LANGUAGE:CXX>:-Wall;-Wextra;-Wpedantic;-Wno-missing-field-initializers>")
+  "$<$<COMPILE_LANGUAGE:CXX>:-Wall;-Wextra;-Wpedantic;-Wno-missing-field-initializers>"
+  # GCC 12 false positive inside yaml-cpp 0.7 headers
+  "$<$<COMPILE_LANGUAGE:CXX>:-Wno-dangling-pointer>")
 
 # Registers a component plugin: a shared library loaded by name at run time.
 function(dockline_add_component target)

@@ -198,6 +198,9 @@ void Runner::start(Proc& p) {
   for (auto& [k, v] : plan_.env) env[k] = v;
   for (auto& [k, v] : s.env) env[k] = v;
   if (s.domain_id) env["ROS_DOMAIN_ID"] = std::to_string(*s.domain_id);
+  // `dockline` itself is on the PATH of every process it starts.
+  std::string bindir = std::filesystem::path(opts_.dockline_exe).parent_path().string();
+  env["PATH"] = bindir + (env.count("PATH") ? ":" + env["PATH"] : "");
   std::vector<std::string> envs;
   for (auto& [k, v] : env) envs.push_back(k + "=" + v);
 

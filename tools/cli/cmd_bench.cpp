@@ -145,6 +145,37 @@ int run_subscriber(const std::string& topic, double timeout) {
   return done ? 0 : 1;
 }
 
+// Cyclone's own ddsperf, pub and sub in two processes with the same configuration,
+// as the reference for `inter`. Returns its sustained MB/s (0 if it could not run).
+double run_ddsperf(std::size_t size, double rate, double duration) {
+  std::string dur = std::to_string(static_cast<int>(duration + 0.999));
+  std::string sub_dur = std::to_string(static_cast<int>(duration + 3.999));
+  std::string sz = std::to_string(size);
+  std::string pub_cmd = "ddsperf -D " + dur + " pub " + (rate > 0 ? std::to_string(rate) + "Hz " : "") + "size " + sz +
+                        " >/dev/null 2>&1";
+  std::string sub_cmd = "ddsperf -D " + sub_dur + " -Qminmatch:1 sub 2>&1";
+  FILE* sub = popen(sub_cmd.c_str(), "r");
+  if (!sub) return 0;
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  std::thread pub([&] { [[maybe_unused]] int rc = std::system(pub_cmd.c_str()); });
+  char line[512];
+  double t0 = -1, t1 = -1;
+  unsigned long long n0 = 0, n1 = 0;
+  while (std::fgets(line, sizeof line, sub)) {
+    int pid;
+    double t;
+    unsigned long long sz_seen, total;
+    if (std::sscanf(line, "[%d] %lf size %llu total %llu", &pid, &t, &sz_seen, &total) != 4 || total == 0) continue;
+    // First and last report with data: the rate between them is the sustained rate.
+    if (t0 < 0) t0 = t, n0 = total;
+    if (total > n1) t1 = t, n1 = total;
+  }
+  pub.join();
+  pclose(sub);
+  if (t1 <= t0) return 0;
+  return static_cast<double>(n1 - n0) * static_cast<double>(size) / (t1 - t0) / 1e6;
+}
+
 }  // namespace
 
 int cmd_bench(Args a) {
@@ -162,6 +193,7 @@ int cmd_bench(Args a) {
   double rate = a.number("--rate", 100, 0, 1e6);
   double duration = a.number("--duration", 5, 0.1, 3600);
   std::string mode = a.option("--mode").value_or("inter");
+  bool ddsperf = a.flag("--ddsperf");
   a.no_more_options();
   if (mode != "inter" && mode != "intra") throw Error("--mode must be inter or intra, got '" + mode + "'");
   std::string topic = "/bench/blob_" + std::to_string(getpid());
@@ -252,8 +284,15 @@ int cmd_bench(Args a) {
   st.last_ns = last;
   st.lat_us = {p50, p99};
   uint64_t lost = sent > rec ? sent - rec : 0;
-  std::printf("bench-transport mode=inter size=%zu sent=%llu received=%llu lost=%llu MBps=%.1f p50_us=%.1f p99_us=%.1f\n",
-              size, (unsigned long long)sent, rec, (unsigned long long)lost, st.mbps(), p50, p99);
+  std::string extra;
+  if (ddsperf) {
+    double ref = run_ddsperf(size, rate, duration);
+    char b[96];
+    std::snprintf(b, sizeof b, " ddsperf_MBps=%.1f ratio=%.2f", ref, ref > 0 ? st.mbps() / ref : 0.0);
+    extra = b;
+  }
+  std::printf("bench-transport mode=inter size=%zu sent=%llu received=%llu lost=%llu MBps=%.1f p50_us=%.1f p99_us=%.1f%s\n",
+              size, (unsigned long long)sent, rec, (unsigned long long)lost, st.mbps(), p50, p99, extra.c_str());
   return lost ? 1 : 0;
 }
 

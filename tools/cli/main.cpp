@@ -30,7 +30,9 @@ introspection (reads the DDS graph directly, no daemon)
   param set NODE NAME VALUE          change a parameter at run time (validated)
 
 benchmarks (last line: key=value pairs)
-  bench transport --size BYTES --rate HZ --duration S [--mode inter|intra]
+  bench transport --size BYTES --rate HZ --duration S [--mode inter|intra] [--ddsperf]
+                                     (rate 0: as fast as the transport takes; --ddsperf: run
+                                     Cyclone's ddsperf with the same settings as the reference)
 
 environment: ROS_DOMAIN_ID (default 0), CYCLONEDDS_URI (e.g. file://.../config/dds/loopback.xml),
              DOCKLINE_PLUGIN_PATH (extra component folders), DOCKLINE_LOG_LEVEL (info)

@@ -129,48 +129,39 @@ ParamSchema& ParamSchema::add(ParamSpec s) {
   specs_.push_back(std::move(s));
   return *this;
 }
-ParamSchema& ParamSchema::add_bool(const std::string& n, std::optional<bool> def, const std::string& doc) {
-  ParamSpec s{n, ParamType::Bool};
-  if (def) s.default_value = *def;
+namespace {
+template <class V>
+ParamSpec spec_of(const std::string& n, ParamType t, const std::optional<V>& def, const std::string& unit,
+                  const std::string& doc) {
+  ParamSpec s{n, t};
+  if (def) s.default_value = ParamValue(*def);
+  s.unit = unit;
   s.description = doc;
-  return add(std::move(s));
+  return s;
+}
+}  // namespace
+
+ParamSchema& ParamSchema::add_bool(const std::string& n, std::optional<bool> def, const std::string& doc) {
+  return add(spec_of(n, ParamType::Bool, def, "", doc));
 }
 ParamSchema& ParamSchema::add_int(const std::string& n, std::optional<int64_t> def, const std::string& unit,
                                   const std::string& doc) {
-  ParamSpec s{n, ParamType::Int};
-  if (def) s.default_value = *def;
-  s.unit = unit;
-  s.description = doc;
-  return add(std::move(s));
+  return add(spec_of(n, ParamType::Int, def, unit, doc));
 }
 ParamSchema& ParamSchema::add_double(const std::string& n, std::optional<double> def, const std::string& unit,
                                      const std::string& doc) {
-  ParamSpec s{n, ParamType::Double};
-  if (def) s.default_value = *def;
-  s.unit = unit;
-  s.description = doc;
-  return add(std::move(s));
+  return add(spec_of(n, ParamType::Double, def, unit, doc));
 }
 ParamSchema& ParamSchema::add_string(const std::string& n, std::optional<std::string> def, const std::string& doc) {
-  ParamSpec s{n, ParamType::String};
-  if (def) s.default_value = *def;
-  s.description = doc;
-  return add(std::move(s));
+  return add(spec_of(n, ParamType::String, def, "", doc));
 }
 ParamSchema& ParamSchema::add_doubles(const std::string& n, std::optional<std::vector<double>> def,
                                       const std::string& unit, const std::string& doc) {
-  ParamSpec s{n, ParamType::DoubleArray};
-  if (def) s.default_value = *def;
-  s.unit = unit;
-  s.description = doc;
-  return add(std::move(s));
+  return add(spec_of(n, ParamType::DoubleArray, def, unit, doc));
 }
 ParamSchema& ParamSchema::add_strings(const std::string& n, std::optional<std::vector<std::string>> def,
                                       const std::string& doc) {
-  ParamSpec s{n, ParamType::StringArray};
-  if (def) s.default_value = *def;
-  s.description = doc;
-  return add(std::move(s));
+  return add(spec_of(n, ParamType::StringArray, def, "", doc));
 }
 ParamSchema& ParamSchema::range(std::optional<double> lo, std::optional<double> hi) {
   specs_.back().min = lo;

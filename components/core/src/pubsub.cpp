@@ -2,13 +2,32 @@
 
 #include <algorithm>
 #include <cstring>
-#include <thread>
+#include <functional>
 
 #include "dockline/core/error.hpp"
 #include "dockline/core/names.hpp"
 #include "dockline/core/runtime.hpp"
 
 namespace dockline {
+
+namespace {
+// Waits on a waitset woken by the entity's matched status until `done` holds.
+bool wait_matched(dds_entity_t e, uint32_t status, const std::function<bool()>& done, double timeout_s) {
+  auto deadline = Clock::steady_ns() + static_cast<int64_t>(timeout_s * 1e9);
+  dds_entity_t ws = dds_create_waitset(Runtime::get().participant());
+  dds_set_status_mask(e, status);
+  dds_waitset_attach(ws, e, 0);
+  bool ok = false;
+  while (true) {
+    if (done()) { ok = true; break; }
+    int64_t left = deadline - Clock::steady_ns();
+    if (left <= 0) break;
+    dds_waitset_wait(ws, nullptr, 0, std::min<int64_t>(left, DDS_MSECS(100)));
+  }
+  dds_delete(ws);
+  return ok;
+}
+}  // namespace
 
 // ---- intra-process bus ------------------------------------------------------
 
@@ -76,19 +95,7 @@ uint32_t PublisherBase::remote_readers() const {
 }
 
 bool PublisherBase::wait_for_readers(uint32_t n, double timeout_s) const {
-  auto deadline = Clock::steady_ns() + static_cast<int64_t>(timeout_s * 1e9);
-  dds_entity_t ws = dds_create_waitset(Runtime::get().participant());
-  dds_set_status_mask(writer_, DDS_PUBLICATION_MATCHED_STATUS);
-  dds_waitset_attach(ws, writer_, 0);
-  bool ok = false;
-  while (true) {
-    if (remote_readers() >= n) { ok = true; break; }
-    int64_t left = deadline - Clock::steady_ns();
-    if (left <= 0) break;
-    dds_waitset_wait(ws, nullptr, 0, std::min<int64_t>(left, DDS_MSECS(100)));
-  }
-  dds_delete(ws);
-  return ok;
+  return wait_matched(writer_, DDS_PUBLICATION_MATCHED_STATUS, [&] { return remote_readers() >= n; }, timeout_s);
 }
 
 bool PublisherBase::publish_raw(const std::shared_ptr<const void>& sample) {
@@ -151,12 +158,7 @@ uint32_t SubscriptionBase::remote_writers() const {
 }
 
 bool SubscriptionBase::wait_for_writers(uint32_t n, double timeout_s) const {
-  auto deadline = Clock::steady_ns() + static_cast<int64_t>(timeout_s * 1e9);
-  while (remote_writers() < n) {
-    if (Clock::steady_ns() > deadline) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  return true;
+  return wait_matched(reader_, DDS_SUBSCRIPTION_MATCHED_STATUS, [&] { return remote_writers() >= n; }, timeout_s);
 }
 
 void SubscriptionBase::deliver_local(const std::shared_ptr<const void>& sample) {

@@ -25,7 +25,7 @@ QosPtr make_qos(const QosSpec& spec, bool ignore_local) {
     // A writer blocks at most this long when the reader's history is full; the
     // write then fails and is counted as dropped (never block a control loop forever).
     dds_qset_reliability(q.get(), DDS_RELIABILITY_RELIABLE,
-                         spec.profile == QosProfile::Bulk ? DDS_SECS(1) : DDS_MSECS(100));
+                         (spec.profile == QosProfile::Bulk || spec.profile == QosProfile::Command) ? DDS_SECS(1) : DDS_MSECS(100));
   } else {
     dds_qset_reliability(q.get(), DDS_RELIABILITY_BEST_EFFORT, 0);
   }

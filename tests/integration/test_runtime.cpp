@@ -1,0 +1,101 @@
+// Runtime services over real DDS: the simulation clock, DDS logging, health,
+// and the participant's error when the kernel refuses the socket buffers.
+#include <catch2/catch.hpp>
+
+#include <atomic>
+#include <mutex>
+
+#include "dockline/core/component.hpp"
+#include "dockline/core/runtime.hpp"
+#include "dockline/topics.hpp"
+#include "test_support.hpp"
+
+using namespace dockline;
+using namespace dockline::testing;
+
+TEST_CASE("timers follow the /clock topic when the clock source is sim", "[runtime][clock]") {
+  // This test program's runtime runs on sim time (each ctest case is its own process).
+  Runtime::init({std::nullopt, "sim-test", ClockSource::Sim});
+  auto& clock = Runtime::get().clock();
+  CHECK_FALSE(clock.started());
+  Executor exec("sim", clock);
+  std::atomic<int> fired{0};
+  std::vector<int64_t> at;
+  std::mutex m;
+  auto t = exec.add_timer(0.1, [&] {
+    std::lock_guard lk(m);
+    at.push_back(clock.now_ns());
+    ++fired;
+  });
+  exec.start_thread();
+  Publisher<topics::m::Clock> pub(topics::kClock.name, topics::kClock.qos);
+  // One simulated second in 10 ms steps, published as fast as we can: no wall-clock pacing.
+  for (int i = 0; i <= 100; ++i) {
+    auto c = make_msg<topics::m::Clock>();
+    c->time_ns = static_cast<int64_t>(i) * 10'000'000;
+    c->rate = 0;
+    pub.publish(c);
+    REQUIRE(wait_until([&] { return clock.now_ns() == c->time_ns; }, 2, 0.0005));
+    // Lock-step: give the executor the chance to run what is due at this time.
+    wait_until([&] { std::lock_guard lk(m); return at.empty() || at.back() + 100'000'000 > clock.now_ns(); }, 2, 0.0005);
+  }
+  exec.stop();
+  CHECK(fired == 10);
+  std::lock_guard lk(m);
+  for (std::size_t i = 0; i < at.size(); ++i) CHECK(at[i] == static_cast<int64_t>(i + 1) * 100'000'000);
+}
+
+TEST_CASE("component logs and heartbeats go out on DDS", "[runtime][log]") {
+  std::string ns = unique("logs");
+  Executor exec("obs", Runtime::get().clock());
+  std::mutex m;
+  std::vector<std::string> lines;
+  std::shared_ptr<const topics::m::Heartbeat> hb;
+  Subscription<topics::m::LogRecord> logs(topics::kLog.name, {QosProfile::ReliableState, 100}, exec,
+                                          [&](const MsgPtr<topics::m::LogRecord>& r) {
+                                            std::lock_guard lk(m);
+                                            lines.push_back(std::string(get_string(r->node)) + ": " +
+                                                            get_string(r->message).data());
+                                          });
+  Subscription<topics::m::Heartbeat> hbs(topics::kHeartbeat.name, topics::kHeartbeatReaderQos, exec,
+                                         [&](const MsgPtr<topics::m::Heartbeat>& h) {
+                                           if (get_string(h->node) != "/" + ns + "/talker") return;
+                                           std::lock_guard lk(m);
+                                           hb = h;
+                                         });
+  exec.start_thread();
+  Child talker({dockline_bin(), "run", "test::Talker", "--ns", ns, "-p", "rate:=50"});
+  REQUIRE(wait_until([&] {
+    std::lock_guard lk(m);
+    return hb && hb->published >= 20;
+  }, 20));
+  std::lock_guard lk(m);
+  bool found = false;
+  for (auto& l : lines) found |= l == "/" + ns + "/talker: state active";
+  CHECK(found);
+  CHECK(hb->state == dockline_msgs_msg_dds__Heartbeat__STATE_ACTIVE);
+  CHECK(std::string(get_string(hb->type)) == "test::Talker");
+  CHECK(hb->pid == talker.pid());
+  REQUIRE(hb->publications._length >= 1);
+  bool chatter = false;
+  for (auto& p : seq_view(hb->publications)) chatter |= std::string(p.topic) == "/" + ns + "/chatter" && p.count >= 20;
+  CHECK(chatter);
+  exec.stop();
+}
+
+TEST_CASE("a participant that cannot get its socket buffers says which sysctl to raise", "[runtime][config]") {
+  TempDir d;
+  auto cfg = d.write("huge.xml", R"(<CycloneDDS><Domain><General><Interfaces><NetworkInterface name="lo"/></Interfaces>
+<AllowMulticast>false</AllowMulticast></General>
+<Internal><SocketReceiveBufferSize min="2000MiB"/></Internal></Domain></CycloneDDS>)");
+  Child c({dockline_bin(), "topic", "list"}, {"CYCLONEDDS_URI=file://" + cfg});
+  REQUIRE(c.wait_exit(15) == 2);
+  CHECK(c.output().find("cannot create the DDS participant") != std::string::npos);
+  CHECK(c.output().find("net.core.rmem_max") != std::string::npos);
+}
+
+TEST_CASE("a bad ROS_DOMAIN_ID is refused with a clear message", "[runtime][config]") {
+  Child c({dockline_bin(), "topic", "list"}, {"ROS_DOMAIN_ID=abc"});
+  REQUIRE(c.wait_exit(15) == 2);
+  CHECK(c.output().find("ROS_DOMAIN_ID='abc' is not a domain id") != std::string::npos);
+}
