@@ -36,8 +36,9 @@ TEST_CASE("timers follow the /clock topic when the clock source is sim", "[runti
     c->rate = 0;
     pub.publish(c);
     REQUIRE(wait_until([&] { return clock.now_ns() == c->time_ns; }, 2, 0.0005));
-    // Lock-step: give the executor the chance to run what is due at this time.
-    wait_until([&] { std::lock_guard lk(m); return at.empty() || at.back() + 100'000'000 > clock.now_ns(); }, 2, 0.0005);
+    // Lock-step, as a simulator does: time advances only once what was due has run.
+    const int due = i / 10;
+    REQUIRE(wait_until([&] { return fired == due; }, 2, 0.0005));
   }
   exec.stop();
   CHECK(fired == 10);

@@ -40,6 +40,9 @@ std::shared_ptr<Timer> Executor::add_timer(double period_s, std::function<void()
   t->period_ns_ = static_cast<int64_t>(period_s * 1e9);
   t->sim_time_ = !wall && clock_.source() == ClockSource::Sim;
   t->cb_ = std::move(cb);
+  // Deadlines are whole periods after the timer's creation; a sim-time timer made before
+  // the first /clock sample counts from the simulation's start (0), so runs repeat exactly.
+  t->next_ns_ = (t->sim_time_ ? (clock_.started() ? clock_.now_ns() : 0) : Clock::steady_ns()) + t->period_ns_;
   {
     std::lock_guard lk(timers_m_);
     timers_.push_back(t);
@@ -59,10 +62,6 @@ int64_t Executor::fire_timers() {
     for (auto& t : timers_) {
       if (t->sim_time_ && !clock_.started()) continue;
       int64_t now = t->sim_time_ ? clock_.now_ns() : Clock::steady_ns();
-      if (t->first_) {
-        t->first_ = false;
-        t->next_ns_ = now + t->period_ns_;
-      }
       if (now >= t->next_ns_) {
         due.push_back(t);
         t->next_ns_ += t->period_ns_;

@@ -42,7 +42,6 @@ class Timer {
   int64_t period_ns_ = 0;
   int64_t next_ns_ = 0;
   bool sim_time_ = false;
-  bool first_ = true;
   std::atomic<bool> cancelled_{false};
   std::function<void()> cb_;
 };
