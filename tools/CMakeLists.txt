@@ -4,6 +4,9 @@ add_executable(dockline
   cli/cmd_topic.cpp
   cli/cmd_param.cpp
   cli/cmd_bench.cpp
+  cli/cmd_snapshot.cpp
 )
-target_link_libraries(dockline PRIVATE dockline_bringup dockline_core)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+target_include_directories(dockline SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(dockline PRIVATE dockline_bringup dockline_core ${OpenCV_LIBS})
 add_dependencies(dockline dockline_plugins)

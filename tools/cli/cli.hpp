@@ -31,5 +31,6 @@ int cmd_topic(Args a);
 int cmd_node(Args a);
 int cmd_param(Args a);
 int cmd_bench(Args a);
+int cmd_snapshot(Args a);
 
 }  // namespace dockline::cli

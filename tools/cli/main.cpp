@@ -28,6 +28,7 @@ introspection (reads the DDS graph directly, no daemon)
   param list NODE                    parameters of a component
   param get NODE NAME
   param set NODE NAME VALUE          change a parameter at run time (validated)
+  snapshot TOPIC -o FILE.png         one sonar ping (fan with range rings) or camera frame as PNG
 
 benchmarks (last line: key=value pairs)
   bench transport --size BYTES --rate HZ --duration S [--mode inter|intra] [--ddsperf]
@@ -100,6 +101,7 @@ int main(int argc, char** argv) {
     else if (cmd == "node") rc = cmd_node(Args(a));
     else if (cmd == "param") rc = cmd_param(Args(a));
     else if (cmd == "bench") rc = cmd_bench(Args(a));
+    else if (cmd == "snapshot") rc = cmd_snapshot(Args(a));
     else {
       std::fprintf(stderr, "dockline: unknown command '%s'\n\n%s", cmd.c_str(), kUsage);
       return 2;

@@ -73,6 +73,22 @@ class Context {
     subs_.push_back(std::move(s));
     return ref;
   }
+  // The same in another namespace (e.g. a simulator feeding /vehicle/... and /dock/...).
+  template <Message T>
+  std::shared_ptr<Publisher<T>> publisher_at(std::string_view ns, const Topic<T>& t) {
+    auto p = std::make_shared<Publisher<T>>(resolve_name(ns, cfg_.name, t.name), t.qos);
+    track(p->topic_name(), p->counters_ptr(), true);
+    return p;
+  }
+  template <Message T>
+  Subscription<T>& subscribe_at(std::string_view ns, const Topic<T>& t, typename Subscription<T>::Callback cb) {
+    auto s = std::make_unique<Subscription<T>>(resolve_name(ns, cfg_.name, t.name), t.qos, *exec_, std::move(cb));
+    auto& ref = *s;
+    track(s->topic_name(), s->counters_ptr(), false);
+    std::lock_guard lk(m_);
+    subs_.push_back(std::move(s));
+    return ref;
+  }
   // A timer on the component's clock (the simulator's in SIL).
   std::shared_ptr<Timer> timer(double period_s, std::function<void()> cb) {
     return exec_->add_timer(period_s, std::move(cb));

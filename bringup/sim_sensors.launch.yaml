@@ -1,0 +1,28 @@
+# The SIL world and the vehicle's simulated sensors: simulator (clock, physics,
+# navigation, pressure, magnetometer, ground truth) and the sonar driver with its
+# sim backend. The camera joins in sim.launch.yaml.
+#   dockline launch bringup/sim_sensors.launch.yaml scenario:=config/scenarios/sea.yaml speed:=5
+launch:
+  - arg: {name: scenario, default: "$(find dockline)/config/scenarios/default.yaml"}
+  - arg: {name: speed, default: "5.0"}
+  - arg: {name: vehicle_ns, default: vehicle}
+  - env: {name: CYCLONEDDS_URI, value: "file://$(find dockline)/config/dds/loopback.xml"}
+  - container:
+      name: sim
+      namespace: sim
+      sim_time: true
+      required: true
+      components:
+        - type: sim::World
+          name: world
+          params: {scenario: $(var scenario), speed: $(var speed), vehicle_ns: $(var vehicle_ns)}
+  - container:
+      name: sonar
+      namespace: $(var vehicle_ns)
+      sim_time: true
+      respawn: true
+      depends_on: [sim]
+      components:
+        - type: sonar_driver::SonarDriver
+          name: sonar_driver
+          params: {backend: sim, scenario: $(var scenario), range: 60.0, ping_rate: 10.0}

@@ -1,0 +1,51 @@
+#pragma once
+// Turns the world (scenario + the poses of the moment) into what one sensor sees:
+// acoustic scatterers and planes in the sonar frame. Object surfaces are sampled
+// once, in their own frames, and moved with the world every ping.
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "dockline/sim/dock_geometry.hpp"
+#include "dockline/sim/fls_model.hpp"
+#include "dockline/sim/scenario.hpp"
+
+namespace dockline::sim {
+
+// The poses of one instant (from the simulator's ground truth).
+struct WorldPoses {
+  Eigen::Vector3d vehicle_p = Eigen::Vector3d::Zero();  // NED [m]
+  Eigen::Vector3d vehicle_rpy = Eigen::Vector3d::Zero();  // [rad]
+  Eigen::Vector3d component_p = Eigen::Vector3d::Zero();  // NED [m]
+  double component_yaw = 0;                               // [rad]
+  Eigen::Vector3d platform_p = Eigen::Vector3d::Zero();  // NED [m] (z = -heave)
+  Eigen::Vector3d platform_rpy = Eigen::Vector3d::Zero();  // [rad]
+};
+
+// Where a sensor sits on the vehicle: position in the body frame (x fwd, y right,
+// z down) and a downward tilt.
+struct Mount {
+  Eigen::Vector3d t_body{0.9, 0.0, 0.05};  // [m]
+  double tilt_down = 0.0;                  // [rad] pitch of the sensor below the body x axis
+};
+
+Eigen::Isometry3d body_to_world(const Eigen::Vector3d& p, const Eigen::Vector3d& rpy);
+Eigen::Isometry3d sensor_to_world(const WorldPoses& w, const Mount& m);
+
+class FlsSceneBuilder {
+ public:
+  FlsSceneBuilder(const Scenario& sc, const DockGeometry& geom);
+  // The scene seen from the sonar (frame x forward, y right, z down) at the poses `w`.
+  void build(const WorldPoses& w, const Mount& mount, FlsScene& out) const;
+  std::size_t scatterer_count() const;
+
+ private:
+  struct Object {
+    std::vector<Scatterer> local;  // in the object's own frame
+    enum class Frame { World, Component, Platform } frame;
+  };
+  std::vector<Object> objects_;
+  Scenario sc_;
+};
+
+}  // namespace dockline::sim

@@ -1,0 +1,131 @@
+#include "dockline/sim/scenario.hpp"
+
+#include <cmath>
+
+#include "dockline/core/error.hpp"
+
+namespace dockline::sim {
+
+namespace {
+constexpr double kDeg = M_PI / 180.0;
+}
+
+const ParamSchema& scenario_schema() {
+  static const ParamSchema s = [] {
+    ParamSchema p;
+    p.add_string("name", "", "short description of the scenario")
+        .add_int("seed", 1, "", "seed of every random process (waves, noise, drift)").range(0, 1e15)
+        .add_double("duration", 300.0, "s", "longest simulated time of a mission").range(1, 86400)
+        .add_double("vehicle.start.north", -50.0, "m", "vehicle start, north of the origin").range(-1000, 1000)
+        .add_double("vehicle.start.east", 0.0, "m", "vehicle start, east of the origin").range(-1000, 1000)
+        .add_double("vehicle.start.depth", 3.0, "m", "vehicle start depth").range(0, 200)
+        .add_double("vehicle.start.yaw_deg", 0.0, "deg", "vehicle start heading (0 = north)").range(-360, 360)
+        .add_double("dock.north", 0.0, "m", "surface platform position, north").range(-1000, 1000)
+        .add_double("dock.east", 0.0, "m", "surface platform position, east").range(-1000, 1000)
+        .add_double("dock.yaw_deg", 0.0, "deg", "platform heading").range(-360, 360)
+        .add_double("dock.component_depth", 2.5, "m", "docking component depth at rest").range(0.5, 9.5)
+        .add_double("dock.cable_length", 10.0, "m", "lifting cable length (max payout)").range(1, 50)
+        .add_double("current.north", 0.0, "m/s", "mean current, north component").range(-2, 2)
+        .add_double("current.east", 0.0, "m/s", "mean current, east component").range(-2, 2)
+        .add_double("current.turbulence", 0.0, "m/s", "std of current fluctuations").range(0, 1)
+        .add_double("waves.hs", 0.0, "m", "significant wave height (JONSWAP)").range(0, 4)
+        .add_double("waves.tp", 6.0, "s", "peak wave period").range(1.5, 20)
+        .add_double("waves.direction_deg", 0.0, "deg", "direction the waves travel to").range(-360, 360)
+        .add_double("water.attenuation", 0.1, "1/m", "beam attenuation coefficient (clear 0.05-0.2, turbid > 0.5)").range(0.01, 5)
+        .add_double("water.backscatter", 0.0, "-", "veiling light from suspended particles").range(0, 1)
+        .add_double("water.seabed_depth", 20.0, "m", "depth of the flat seabed").range(1, 500)
+        .add_double("water.sound_speed", 1500.0, "m/s", "speed of sound").range(1400, 1600)
+        .add_double("light.ambient", 0.5, "-", "daylight level (0 = night)").range(0, 1)
+        .add_int("light.sun_glints", 0, "", "bright surface reflections near the surface").range(0, 100)
+        .add_double("sonar.noise", 1.0, "-", "scale of sonar noise and speckle").range(0, 10)
+        .add_int("sonar.stripes", 6, "", "beams with uneven sensitivity (constant-azimuth stripes)").range(0, 64)
+        .add_double("sonar.spikes_per_ping", 20.0, "1/ping", "sparse electronic spikes per ping").range(0, 1000)
+        .add_double("sonar.dvl_interference", 0.05, "1/ping", "probability of a DVL burst per ping").range(0, 1)
+        .add_bool("distractors.vessel.enabled", false, "a support vessel near the dock")
+        .add_doubles("distractors.vessel.position", std::vector<double>{15, 20}, "m", "vessel hull centre [north, east]")
+        .add_double("distractors.vessel.length", 12.0, "m", "hull length").range(2, 100)
+        .add_double("distractors.vessel.beam", 4.0, "m", "hull width").range(1, 30)
+        .add_double("distractors.vessel.draft", 1.5, "m", "hull draft").range(0.2, 10)
+        .add_doubles("distractors.floaters", std::vector<double>{}, "m", "extra surface floats [n1, e1, n2, e2, ...]")
+        .add_bool("distractors.pool.enabled", false, "a rectangular pool (walls and floor) around the dock")
+        .add_double("distractors.pool.length", 9.0, "m", "pool length (north)").range(2, 100)
+        .add_double("distractors.pool.width", 3.0, "m", "pool width (east)").range(1, 100)
+        .add_double("distractors.pool.depth", 2.8, "m", "pool depth").range(0.5, 20)
+        .add_doubles("distractors.pool.center", std::vector<double>{0, 0}, "m", "pool centre [north, east]");
+    return p;
+  }();
+  return s;
+}
+
+Scenario load_scenario(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw Error(path + ": cannot read scenario file");
+  } catch (const YAML::ParserException& e) {
+    throw Error(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  }
+  if (!root.IsMap()) throw Error(path + ":1: a scenario is a map of sections (vehicle, dock, current, ...)");
+  Params p(scenario_schema(), flatten_params(root, path), "scenario");
+  auto pair = [&](const std::string& key, Eigen::Vector2d& out) {
+    auto v = p.get<std::vector<double>>(key);
+    if (v.size() != 2) throw Error(path + ": scenario: " + key + ": expected [north, east], got " + std::to_string(v.size()) + " values");
+    out = {v[0], v[1]};
+  };
+  Scenario s;
+  s.file = path;
+  s.name = p.get<std::string>("name");
+  s.seed = static_cast<uint64_t>(p.get<int64_t>("seed"));
+  s.duration_s = p.get<double>("duration");
+  s.vehicle_start = {p.get<double>("vehicle.start.north"), p.get<double>("vehicle.start.east"),
+                     p.get<double>("vehicle.start.depth")};
+  s.vehicle_yaw = p.get<double>("vehicle.start.yaw_deg") * kDeg;
+  s.dock_ne = {p.get<double>("dock.north"), p.get<double>("dock.east")};
+  s.dock_yaw = p.get<double>("dock.yaw_deg") * kDeg;
+  s.component_depth = p.get<double>("dock.component_depth");
+  s.cable_length = p.get<double>("dock.cable_length");
+  if (s.component_depth > s.cable_length)
+    throw Error(path + ": scenario: dock.component_depth " + std::to_string(s.component_depth) +
+                " m is deeper than the cable allows (dock.cable_length " + std::to_string(s.cable_length) + " m)");
+  s.current_ne = {p.get<double>("current.north"), p.get<double>("current.east")};
+  s.turbulence = p.get<double>("current.turbulence");
+  s.wave_hs = p.get<double>("waves.hs");
+  s.wave_tp = p.get<double>("waves.tp");
+  s.wave_dir = p.get<double>("waves.direction_deg") * kDeg;
+  s.attenuation = p.get<double>("water.attenuation");
+  s.backscatter = p.get<double>("water.backscatter");
+  s.seabed_depth = p.get<double>("water.seabed_depth");
+  s.sound_speed = p.get<double>("water.sound_speed");
+  s.ambient = p.get<double>("light.ambient");
+  s.sun_glints = p.get<int>("light.sun_glints");
+  s.sonar_noise = p.get<double>("sonar.noise");
+  s.sonar_stripes = p.get<int>("sonar.stripes");
+  s.sonar_spikes = p.get<double>("sonar.spikes_per_ping");
+  s.dvl_interference = p.get<double>("sonar.dvl_interference");
+  s.vessel = p.get<bool>("distractors.vessel.enabled");
+  Eigen::Vector2d vp;
+  pair("distractors.vessel.position", vp);
+  s.vessel_position = {vp.x(), vp.y(), 0};
+  s.vessel_length = p.get<double>("distractors.vessel.length");
+  s.vessel_beam = p.get<double>("distractors.vessel.beam");
+  s.vessel_draft = p.get<double>("distractors.vessel.draft");
+  s.extra_floaters = p.get<std::vector<double>>("distractors.floaters");
+  if (s.extra_floaters.size() % 2)
+    throw Error(path + ": scenario: distractors.floaters: expected pairs [north, east, ...], got an odd count");
+  s.pool = p.get<bool>("distractors.pool.enabled");
+  s.pool_length = p.get<double>("distractors.pool.length");
+  s.pool_width = p.get<double>("distractors.pool.width");
+  s.pool_depth = p.get<double>("distractors.pool.depth");
+  pair("distractors.pool.center", s.pool_center);
+  if (s.pool) {
+    s.seabed_depth = s.pool_depth;
+    if (s.component_depth >= s.pool_depth)
+      throw Error(path + ": scenario: dock.component_depth is below the pool floor (distractors.pool.depth)");
+  }
+  if (s.vehicle_start.z() >= s.seabed_depth)
+    throw Error(path + ": scenario: vehicle.start.depth is below the seabed (water.seabed_depth)");
+  return s;
+}
+
+}  // namespace dockline::sim

@@ -1,0 +1,212 @@
+// sim::World: the SIL world as a component. Owns simulated time (/clock), steps
+// the physics in lock-step with the wall clock times `speed`, and feeds the
+// vehicle's and the dock's sensor topics plus the ground truth.
+#include <atomic>
+#include <mutex>
+#include <thread>
+
+#include "dockline/core/component.hpp"
+#include "dockline/sim/world.hpp"
+#include "dockline/topics.hpp"
+
+namespace dockline::sim {
+
+namespace m = topics::m;
+
+class WorldComponent : public Component {
+ public:
+  static ParamSchema schema() {
+    return ParamSchema()
+        .add_string("scenario", std::nullopt, "scenario file (config/scenarios/*.yaml)")
+        .read_only()
+        .add_double("speed", 5.0, "-", "simulated seconds per wall second (0: as fast as possible)")
+        .range(0, 1000)
+        .add_double("physics_rate", 100.0, "Hz", "physics step rate (simulated)")
+        .range(20, 2000)
+        .read_only()
+        .add_double("nav_rate", 10.0, "Hz", "navigation state rate").range(1, 200).read_only()
+        .add_double("pressure_rate", 10.0, "Hz", "pressure sensor rate (vehicle and component)").range(1, 200).read_only()
+        .add_double("magnetometer_rate", 100.0, "Hz", "magnetometer rate").range(1, 1000).read_only()
+        .add_double("truth_rate", 20.0, "Hz", "ground truth rate").range(1, 1000).read_only()
+        .add_string("vehicle_ns", "vehicle", "namespace of the vehicle's topics")
+        .read_only()
+        .add_string("dock_ns", "dock", "namespace of the dock's topics")
+        .read_only();
+  }
+
+  explicit WorldComponent(Context& ctx) : ctx_(ctx), world_(load_scenario(ctx.params().get<std::string>("scenario"))) {
+    const auto vns = ctx.params().get<std::string>("vehicle_ns");
+    const auto dns = ctx.params().get<std::string>("dock_ns");
+    clock_pub_ = ctx.publisher(topics::kClock);
+    nav_pub_ = ctx.publisher_at(vns, topics::kNavState);
+    press_pub_ = ctx.publisher_at(vns, topics::kPressure);
+    mag_pub_ = ctx.publisher_at(vns, topics::kMagnetometer);
+    comp_press_pub_ = ctx.publisher_at(dns, topics::kComponentPressure);
+    truth_pub_ = ctx.publisher(topics::kGroundTruth);
+    ctx.subscribe_at(vns, topics::kWorldWaypointReq, [this](const MsgPtr<m::WorldWaypointReq>& r) {
+      Setpoint sp;
+      sp.value = {r->position[0], r->position[1], r->position[2], r->yaw};
+      sp.disable = {r->disable_x, r->disable_y, r->disable_z, r->disable_yaw};
+      sp.max_speed = r->max_speed;
+      sp.priority = r->goal.priority;
+      std::lock_guard lk(m_);
+      world_.set_setpoint(sp);
+    });
+    ctx.subscribe_at(vns, topics::kBodyVelocityReq, [this](const MsgPtr<m::BodyVelocityReq>& r) {
+      Setpoint sp;
+      sp.is_velocity = true;
+      sp.value = {r->u, r->v, r->w, r->yaw_rate};
+      sp.disable = {r->disable_u, r->disable_v, r->disable_w, r->disable_yaw_rate};
+      sp.priority = r->goal.priority;
+      std::lock_guard lk(m_);
+      world_.set_setpoint(sp);
+    });
+    ctx.log().info("scenario {} ({}): vehicle at [{:.1f}, {:.1f}, {:.1f}] m, component at {:.2f} m, Hs {:.2f} m",
+                   world_.scenario().file, world_.scenario().name, world_.vehicle().p.x(), world_.vehicle().p.y(),
+                   world_.vehicle().p.z(), world_.scenario().component_depth, world_.scenario().wave_hs);
+    thread_ = std::thread([this] { run(); });
+  }
+
+  ~WorldComponent() override {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  template <class T>
+  void stamp(T& msg, int64_t t, const char* frame) {
+    msg.header.stamp_ns = t;
+    set_string(msg.header.frame_id, frame);
+  }
+
+  void publish_all(int64_t t, uint64_t k) {
+    auto every = [&](const char* rate_param) {
+      double rate = ctx_.params().get<double>(rate_param);
+      uint64_t n = std::max<uint64_t>(1, static_cast<uint64_t>(std::llround(phys_rate_ / rate)));
+      return k % n == 0;
+    };
+    std::lock_guard lk(m_);
+    if (every("nav_rate")) {
+      auto n = world_.nav();
+      auto msg = make_msg<m::NavState>();
+      stamp(*msg, t, "ned");
+      msg->north = n.p.x(), msg->east = n.p.y(), msg->down = n.p.z(), msg->depth = n.depth;
+      msg->altitude = n.altitude;
+      msg->u = n.v.x(), msg->v = n.v.y(), msg->w = n.v.z();
+      msg->roll = n.roll, msg->pitch = n.pitch, msg->yaw = n.yaw, msg->r = n.r;
+      for (int i = 0; i < 3; ++i) {
+        msg->position_variance[i] = 0.25;
+        msg->orientation_variance[i] = 1e-5;
+        msg->velocity_variance[i] = 1e-5;
+      }
+      msg->status = dockline_msgs_msg_dds__NavState__STATUS_NAV_VALID | dockline_msgs_msg_dds__NavState__STATUS_DVL_VALID |
+                    dockline_msgs_msg_dds__NavState__STATUS_DEPTH_VALID |
+                    dockline_msgs_msg_dds__NavState__STATUS_ALTITUDE_VALID | dockline_msgs_msg_dds__NavState__STATUS_IMU_VALID;
+      nav_pub_->publish(std::move(msg));
+    }
+    if (every("pressure_rate")) {
+      auto pressure = [&](double depth, const char* frame) {
+        auto msg = make_msg<m::Pressure>();
+        stamp(*msg, t, frame);
+        msg->depth = depth;
+        msg->water_density = 1025;
+        msg->surface_pressure = 101325;
+        msg->pressure = 101325 + 1025 * 9.81 * depth;
+        msg->temperature = 22;
+        msg->depth_variance = 1e-4;
+        msg->pressure_variance = std::pow(1025 * 9.81 * 0.01, 2);
+        return msg;
+      };
+      press_pub_->publish(pressure(world_.vehicle_pressure_depth(), "vehicle"));
+      comp_press_pub_->publish(pressure(world_.component_pressure_depth(), "component"));
+    }
+    if (every("magnetometer_rate")) {
+      auto b = world_.magnetometer();
+      auto msg = make_msg<m::MagneticField>();
+      stamp(*msg, t, "vehicle");
+      for (int i = 0; i < 3; ++i) msg->field[i] = b[i], msg->covariance[i * 4] = 2.5e-15;
+      mag_pub_->publish(std::move(msg));
+    }
+    if (every("truth_rate")) {
+      const auto& v = world_.vehicle();
+      auto msg = make_msg<m::GroundTruth>();
+      stamp(*msg, t, "ned");
+      Eigen::Vector3d vn = v.v_ned(), cp = world_.component_position(), cv = world_.component_velocity(),
+                      pp = world_.platform_position();
+      for (int i = 0; i < 3; ++i) {
+        msg->vehicle_position[i] = v.p[i];
+        msg->vehicle_velocity[i] = vn[i];
+        msg->dock_position[i] = cp[i];
+        msg->dock_velocity[i] = cv[i];
+        msg->platform_position[i] = pp[i];
+      }
+      msg->vehicle_rpy[0] = v.roll, msg->vehicle_rpy[1] = v.pitch, msg->vehicle_rpy[2] = v.yaw;
+      msg->vehicle_angular_velocity[2] = v.r;
+      msg->platform_heave = world_.platform_heave();
+      msg->platform_roll = world_.platform_roll();
+      msg->platform_pitch = world_.platform_pitch();
+      msg->platform_yaw = world_.component_yaw();
+      msg->contact = world_.contact();
+      msg->contact_speed = world_.contact_speed();
+      msg->latched = world_.latched();
+      truth_pub_->publish(std::move(msg));
+    }
+  }
+
+  // The clock loop: the one thread of this component, since it is the source of time.
+  void run() {
+    phys_rate_ = ctx_.params().get<double>("physics_rate");
+    const double dt = 1.0 / phys_rate_;
+    const int64_t dt_ns = static_cast<int64_t>(1e9 / phys_rate_);
+    int64_t wall0 = Clock::steady_ns();
+    int64_t sim_ns = 0;
+    double sim_at_wall0 = 0;
+    double speed = ctx_.params().get<double>("speed");
+    for (uint64_t k = 0; !stop_; ++k) {
+      {
+        std::lock_guard lk(m_);
+        if (k > 0) world_.step(dt);
+      }
+      sim_ns = static_cast<int64_t>(k) * dt_ns;
+      auto c = make_msg<m::Clock>();
+      c->time_ns = sim_ns;
+      c->rate = speed;
+      clock_pub_->publish(std::move(c));
+      publish_all(sim_ns, k);
+      // Pace against the wall clock; a changed speed restarts the pacing reference.
+      double s = ctx_.params().get<double>("speed");
+      if (s != speed) {
+        speed = s;
+        wall0 = Clock::steady_ns();
+        sim_at_wall0 = static_cast<double>(sim_ns) * 1e-9;
+      }
+      if (speed > 0) {
+        int64_t due = wall0 + static_cast<int64_t>((static_cast<double>(sim_ns) * 1e-9 - sim_at_wall0) / speed * 1e9);
+        int64_t now = Clock::steady_ns();
+        if (due > now) std::this_thread::sleep_for(std::chrono::nanoseconds(due - now));
+      }
+      if (static_cast<double>(sim_ns) * 1e-9 >= world_.scenario().duration_s) {
+        ctx_.log().info("scenario duration {:.0f} s reached", world_.scenario().duration_s);
+        ctx_.set_state(NodeState::Finished, "scenario duration reached");
+        break;
+      }
+    }
+  }
+
+  Context& ctx_;
+  World world_;
+  std::mutex m_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+  double phys_rate_ = 100;
+  std::shared_ptr<Publisher<m::Clock>> clock_pub_;
+  std::shared_ptr<Publisher<m::NavState>> nav_pub_;
+  std::shared_ptr<Publisher<m::Pressure>> press_pub_, comp_press_pub_;
+  std::shared_ptr<Publisher<m::MagneticField>> mag_pub_;
+  std::shared_ptr<Publisher<m::GroundTruth>> truth_pub_;
+};
+
+}  // namespace dockline::sim
+
+DOCKLINE_REGISTER_COMPONENT(dockline::sim::WorldComponent, "sim::World",
+                            "SIL world: clock, vehicle and dock physics, navigation, pressure, magnetometer, ground truth")

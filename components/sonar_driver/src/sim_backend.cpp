@@ -1,0 +1,49 @@
+#include "sim_backend.hpp"
+
+namespace dockline::sonar_driver {
+
+sim::FlsConfig SimBackend::config(const SonarSettings& s, const sim::Scenario& sc, uint64_t seed) {
+  sim::FlsConfig c;
+  c.beams = s.beams;
+  c.bins = s.bins;
+  c.min_range = s.min_range;
+  c.max_range = s.max_range;
+  c.gain_db = s.gain_db;
+  c.fov_h = s.fov_h;
+  c.fov_v = s.fov_v;
+  c.sound_speed = sc.sound_speed;
+  // The scenario sets how hard the sea is for the sonar (paper Table 3, Fig. 22).
+  c.noise *= sc.sonar_noise;
+  c.speckle = std::min(1.0, c.speckle * std::max(0.5, sc.sonar_noise));
+  c.stripe_count = sc.sonar_stripes;
+  c.spikes_per_ping = sc.sonar_spikes;
+  c.dvl_burst_probability = sc.dvl_interference;
+  c.seed = seed;
+  return c;
+}
+
+SimBackend::SimBackend(const SonarSettings& s, const sim::Scenario& sc, const sim::Mount& mount, uint64_t seed)
+    : model_(config(s, sc, seed)), builder_(sc, sim::DockGeometry{}), mount_(mount) {}
+
+void SimBackend::set_poses(const sim::WorldPoses& w) {
+  std::lock_guard lk(m_);
+  poses_ = w;
+}
+
+bool SimBackend::ping(uint64_t n, SonarPing& out) {
+  sim::WorldPoses w;
+  {
+    std::lock_guard lk(m_);
+    if (!poses_) return false;
+    w = *poses_;
+  }
+  builder_.build(w, mount_, scene_);
+  model_.render(scene_, n, out.image);
+  out.azimuths = model_.beam_azimuths();
+  out.ranges = model_.bin_ranges();
+  out.range_resolution = model_.range_resolution();
+  out.beam_width = model_.beam_width();
+  return true;
+}
+
+}  // namespace dockline::sonar_driver

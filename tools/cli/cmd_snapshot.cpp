@@ -1,0 +1,132 @@
+// snapshot: one sample of a sonar or camera topic as a PNG a person can look at.
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <mutex>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "cli.hpp"
+#include "dockline/core/error.hpp"
+#include "dockline/core/graph.hpp"
+#include "dockline/core/names.hpp"
+#include "dockline/core/runtime.hpp"
+#include "dockline/reflect.hpp"
+#include "dockline/topics.hpp"
+#include "snapshot.hpp"
+
+namespace dockline::cli {
+
+cv::Mat sonar_fan(const topics::m::SonarImage& s, int width) {
+  const int nb = static_cast<int>(s.n_beams), nr = static_cast<int>(s.n_bins);
+  if (nb < 2 || nr < 2 || s.data._length < static_cast<uint32_t>(nb * nr) || s.beam_azimuths._length != s.n_beams ||
+      s.ranges._length != s.n_bins)
+    throw Error("sonar image with inconsistent sizes (beams " + std::to_string(nb) + ", bins " + std::to_string(nr) +
+                ", data " + std::to_string(s.data._length) + " bytes)");
+  cv::Mat polar(nr, nb, CV_8UC1, s.data._buffer);
+  const float* az = s.beam_azimuths._buffer;
+  const float* rg = s.ranges._buffer;
+  const double rmax = rg[nr - 1], a0 = az[0], a1 = az[nb - 1];
+  const double half = std::max(std::abs(a0), std::abs(a1));
+  // Apex at the bottom centre; forward is up, starboard (positive azimuth) to the right.
+  const double scale = (width / 2.0 - 20) / (rmax * std::sin(std::min(half, M_PI / 2)));
+  const int height = static_cast<int>(rmax * scale) + 60;
+  const cv::Point2d apex(width / 2.0, height - 30.0);
+  cv::Mat mapx(height, width, CV_32FC1), mapy(height, width, CV_32FC1);
+  const double da = (a1 - a0) / (nb - 1), dr = (rg[nr - 1] - rg[0]) / (nr - 1);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      double fx = (x - apex.x) / scale, fy = (apex.y - y) / scale;
+      double r = std::hypot(fx, fy), a = std::atan2(fx, fy);
+      bool in = r >= rg[0] && r <= rmax && a >= a0 && a <= a1;
+      mapx.at<float>(y, x) = in ? static_cast<float>((a - a0) / da) : -1.f;
+      mapy.at<float>(y, x) = in ? static_cast<float>((r - rg[0]) / dr) : -1.f;
+    }
+  cv::Mat fan;
+  cv::remap(polar, fan, mapx, mapy, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
+  cv::Mat out;
+  cv::applyColorMap(fan, out, cv::COLORMAP_INFERNO);
+  out.setTo(cv::Scalar(20, 20, 20), mapx < 0);
+  // Range rings and bearing lines, as sonar operators read them (paper Fig. 22).
+  const double step = rmax > 40 ? 10 : rmax > 15 ? 5 : rmax > 6 ? 2 : 1;
+  const cv::Scalar grid(200, 200, 200);
+  for (double r = step; r <= rmax + 1e-6; r += step) {
+    cv::ellipse(out, apex, cv::Size(static_cast<int>(r * scale), static_cast<int>(r * scale)), -90,
+                a0 * 180 / M_PI, a1 * 180 / M_PI, grid, 1, cv::LINE_AA);
+    cv::Point2d p(apex.x + r * scale * std::sin(a1), apex.y - r * scale * std::cos(a1));
+    cv::putText(out, std::to_string(static_cast<int>(r)) + " m", p + cv::Point2d(4, 0), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                grid, 1, cv::LINE_AA);
+  }
+  for (double deg = -180; deg <= 180; deg += 30) {
+    double a = deg * M_PI / 180;
+    if (a < a0 - 1e-6 || a > a1 + 1e-6) continue;
+    cv::line(out, apex, apex + cv::Point2d(rmax * scale * std::sin(a), -rmax * scale * std::cos(a)), grid, 1,
+             cv::LINE_AA);
+  }
+  char title[160];
+  std::snprintf(title, sizeof title, "ping %llu  %d beams x %d bins  %.1f m  gain %.0f dB",
+                (unsigned long long)s.ping_number, nb, nr, rmax, s.gain);
+  cv::putText(out, title, {10, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, grid, 1, cv::LINE_AA);
+  return out;
+}
+
+cv::Mat camera_picture(const topics::m::Image& im) {
+  std::string enc = im.encoding ? im.encoding : "";
+  const int w = static_cast<int>(im.width), h = static_cast<int>(im.height);
+  if (w <= 0 || h <= 0 || im.step < im.width || im.data._length < static_cast<uint64_t>(im.step) * im.height)
+    throw Error("camera image with inconsistent sizes (" + std::to_string(w) + "x" + std::to_string(h) + ", step " +
+                std::to_string(im.step) + ", data " + std::to_string(im.data._length) + " bytes)");
+  cv::Mat raw(h, w, CV_8UC1, im.data._buffer, im.step);
+  cv::Mat out;
+  if (enc == "mono8") out = raw.clone();
+  else if (enc == "bayer_rggb8") cv::cvtColor(raw, out, cv::COLOR_BayerBG2BGR);  // OpenCV names Bayer by the 2nd row
+  else if (enc == "bgr8" || enc == "rgb8") {
+    cv::Mat c(h, w, CV_8UC3, im.data._buffer, im.step);
+    if (enc == "rgb8") cv::cvtColor(c, out, cv::COLOR_RGB2BGR);
+    else out = c.clone();
+  } else
+    throw Error("camera encoding '" + enc + "' is not supported by snapshot (mono8, bayer_rggb8, rgb8, bgr8)");
+  return out;
+}
+
+int cmd_snapshot(Args a) {
+  auto file = a.option("-o");
+  double wait = a.number("--wait", 10, 0.1, 3600);
+  int width = static_cast<int>(a.number("--width", 1000, 200, 8000));
+  a.no_more_options();
+  if (!file || a.rest().size() != 1) throw Error("usage: dockline snapshot TOPIC -o FILE.png [--width PX] [--wait S]");
+  std::string topic = a.rest()[0];
+  if (!topic.starts_with("/")) topic = "/" + topic;
+  init_runtime("snapshot");
+  Graph g;
+  auto w = g.wait_for_writer(topic, wait);
+  if (!w) throw Error("no writer of " + topic + " seen within " + std::to_string(static_cast<int>(wait)) + " s");
+  const auto* t = reflect::find_type(w->type);
+  const bool sonar = w->type == "dockline_msgs::msg::dds_::SonarImage_";
+  const bool camera = w->type == "dockline_msgs::msg::dds_::Image_";
+  if (!t || !(sonar || camera))
+    throw Error(topic + " has type " + w->type + "; snapshot draws SonarImage_ and Image_ topics");
+  std::mutex m;
+  std::condition_variable cv;
+  std::shared_ptr<const void> got;
+  Executor exec("snapshot", Runtime::get().clock());
+  GenericSubscription s(topic, t->desc, reader_qos_for(*w), exec, [&](const std::shared_ptr<const void>& p) {
+    std::lock_guard lk(m);
+    if (!got) got = p;
+    cv.notify_all();
+  });
+  exec.start_thread();
+  std::unique_lock lk(m);
+  cv.wait_for(lk, std::chrono::duration<double>(wait), [&] { return got != nullptr; });
+  lk.unlock();
+  exec.stop();
+  if (!got) throw Error("no sample on " + topic + " within " + std::to_string(static_cast<int>(wait)) + " s");
+  cv::Mat pic = sonar ? sonar_fan(*static_cast<const topics::m::SonarImage*>(got.get()), width)
+                      : camera_picture(*static_cast<const topics::m::Image*>(got.get()));
+  if (!cv::imwrite(*file, pic)) throw Error("cannot write " + *file);
+  std::printf("%s: %dx%d from %s\n", file->c_str(), pic.cols, pic.rows, topic.c_str());
+  return 0;
+}
+
+}  // namespace dockline::cli
