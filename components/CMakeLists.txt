@@ -1,4 +1,5 @@
 add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(sonar_driver)
+add_subdirectory(sim_camera)
 add_subdirectory(camera_driver)

@@ -6,6 +6,7 @@ add_library(dockline_sim STATIC
   src/world.cpp
   src/fls_model.cpp
   src/scene.cpp
+  src/camera_model.cpp
 )
 target_include_directories(dockline_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(dockline_sim PUBLIC dockline_core Eigen3::Eigen ${OpenCV_LIBS})

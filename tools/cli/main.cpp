@@ -34,6 +34,8 @@ benchmarks (last line: key=value pairs)
   bench transport --size BYTES --rate HZ --duration S [--mode inter|intra] [--ddsperf]
                                      (rate 0: as fast as the transport takes; --ddsperf: run
                                      Cyclone's ddsperf with the same settings as the reference)
+  bench sim [--scenario F] [--duration S] [--sonar-rate HZ] [--camera-rate HZ]
+                                     simulated seconds per wall second with sonar and camera rendering
 
 environment: ROS_DOMAIN_ID (default 0), CYCLONEDDS_URI (e.g. file://.../config/dds/loopback.xml),
              DOCKLINE_PLUGIN_PATH (extra component folders), DOCKLINE_LOG_LEVEL (info)

@@ -1,6 +1,7 @@
 #include "dockline/sim/fls_model.hpp"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <numbers>
@@ -268,51 +269,80 @@ void FlsModel::add_scatterers(const FlsScene& scene, const std::vector<UnitPlane
   }
 }
 
-// Per beam, the vertical fan {φ in [-h, h]} meets the plane where cos(φ - φ0) = -h0/(r R),
-// with n·dir(φ) = A cos φ + B sin φ = R cos(φ - φ0). First the range interval per beam, then
-// row by row (contiguous writes), solved per cell without trigonometry.
+// Per beam, the vertical fan {φ in [-h, h]} meets the plane where n·dir(φ) = -h0 / r, with
+// n·dir(φ) = A cos φ + B sin φ = R cos(φ - φ0): φ = φ0 ± a, cos a = -h0 / (r R), a in
+// (π/2, π]. Per beam and branch (±) the fan gives an interval of a, hence of bins; then the
+// image is filled row by row (contiguous writes) without trigonometry.
 void FlsModel::add_planes(const std::vector<UnitPlane>& planes, float* acc) const {
+  constexpr double pi = std::numbers::pi;
   const int nb = cfg_.beams, nr = cfg_.bins;
   const double h = half_fov_v_;
-  const float cos_h = static_cast<float>(cos_half_fov_v_);
   const float inv_sin_h = static_cast<float>(1 / sin_half_fov_v_);
   const float width = static_cast<float>(beam_width_ * beam_weight_sum_);  // beam pattern integral [rad]
   const double scale = cfg_.source_level / kFullScaleArea;
   const size_t np = planes.size();
-  // a[k * nb + j] = n_k · (cos θ_j, sin θ_j, 0): with n_k,z, the plane's n·dir per beam.
-  std::vector<float> a(np * nb);
+  // a_of[k * nb + j] = n_k · (cos θ_j, sin θ_j, 0); with n_k,z this gives n_k·dir per beam.
+  std::vector<float> a_of(np * nb);
   for (size_t k = 0; k < np; ++k)
-    for (int j = 0; j < nb; ++j) a[k * nb + j] = planes[k].nx * cos_az_[j] + planes[k].ny * sin_az_[j];
+    for (int j = 0; j < nb; ++j) a_of[k * nb + j] = planes[k].nx * cos_az_[j] + planes[k].ny * sin_az_[j];
   std::vector<float> c0(nb), s0(nb), h0_over_R(nb);
-  std::vector<int> b_lo(nb), b_hi(nb);
+  std::array<std::vector<int>, 2> lo{std::vector<int>(nb), std::vector<int>(nb)}, hi = lo;
+  auto to_bin_lo = [&](double r) {
+    return std::max(0, static_cast<int>(std::ceil((r - cfg_.min_range) / range_res_ - 1e-6)));
+  };
+  auto to_bin_hi = [&](double r) {
+    return std::min(nr - 1, static_cast<int>(std::floor((r - cfg_.min_range) / range_res_ + 1e-6)));
+  };
 
   for (size_t i = 0; i < np; ++i) {
     const UnitPlane& pl = planes[i];
     if (!(pl.reflectivity > 0)) continue;
     int row_lo = nr, row_hi = -1;
     for (int j = 0; j < nb; ++j) {
-      b_lo[j] = nr;
-      b_hi[j] = -1;
-      const double A = a[i * nb + j], B = pl.nz, R = std::hypot(A, B);
+      const double A = a_of[i * nb + j], B = pl.nz, R = std::hypot(A, B);
+      for (int br = 0; br < 2; ++br) {
+        lo[br][j] = nr;
+        hi[br][j] = -1;
+      }
       if (R < 1e-9) continue;  // the fan is parallel to the plane
       const double phi0 = std::atan2(B, A);
-      // g(φ) = -cos(φ - φ0) = h0 / (r R): the largest g over the fan gives the nearest range.
-      auto g = [&](double phi) { return -std::cos(phi - phi0); };
-      double g_max = std::max(g(-h), g(h)), g_min = std::min(g(-h), g(h));
-      if (std::fabs(std::remainder(phi0 + std::numbers::pi, 2 * std::numbers::pi)) <= h) g_max = 1;
-      if (std::fabs(phi0) <= h) g_min = -1;
-      if (g_max <= 0) continue;  // the fan points away from the plane
-      const double r_near = pl.h0 / (R * g_max);
-      const double r_far = g_min > 0 ? std::min(pl.h0 / (R * g_min), 2 * cfg_.max_range) : 2 * cfg_.max_range;
-      b_lo[j] = std::max(0, static_cast<int>(std::ceil((r_near - cfg_.min_range) / range_res_ - 1e-6)));
-      b_hi[j] = std::min(nr - 1, static_cast<int>(std::floor((r_far - cfg_.min_range) / range_res_ + 1e-6)));
+      for (int br = 0; br < 2; ++br) {
+        // φ in [-h, h]: a in [-h - φ0, h - φ0] (branch +) or [φ0 - h, φ0 + h] (branch -), mod 2π.
+        const double a_lo = std::remainder(br == 0 ? -h - phi0 : phi0 - h, 2 * pi);
+        const double a1 = std::max(a_lo, pi / 2), a2 = std::min(a_lo + 2 * h, pi);
+        if (!(a1 < a2)) continue;
+        // r = h0 / (R (-cos a)) grows as a falls towards π/2.
+        const double g1 = -std::cos(a1), g2 = -std::cos(a2);
+        lo[br][j] = to_bin_lo(pl.h0 / (R * g2));
+        hi[br][j] = to_bin_hi(g1 > 1e-9 ? std::min(pl.h0 / (R * g1), 2 * cfg_.max_range) : 2 * cfg_.max_range);
+        row_lo = std::min(row_lo, lo[br][j]);
+        row_hi = std::max(row_hi, hi[br][j]);
+      }
       c0[j] = static_cast<float>(A / R);
       s0[j] = static_cast<float>(B / R);
       h0_over_R[j] = static_cast<float>(pl.h0 / R);
-      row_lo = std::min(row_lo, b_lo[j]);
-      row_hi = std::max(row_hi, b_hi[j]);
     }
+    // The other planes, for occlusion: n_k·dir per beam (others_a), n_k,z and d_k.
+    std::vector<const float*> others_a;
+    std::vector<float> others_nz, others_d;
+    for (size_t k = 0; k < np; ++k)
+      if (k != i) {
+        others_a.push_back(&a_of[k * nb]);
+        others_nz.push_back(planes[k].nz);
+        others_d.push_back(planes[k].d - kOcclusionTolerance);
+      }
+    const int n_others = static_cast<int>(others_a.size());
+    const float* const* oa = others_a.data();
+    const float *onz = others_nz.data(), *od = others_d.data(), *bv = bv_of_sin_.data();
+    // Weight of the point at elevation φ: the vertical pattern, 0 if another plane hides it.
+    auto weight = [=](int j, float r, float cos_phi, float sin_phi) {
+      const float x = std::min(1.0f, std::fabs(sin_phi) * inv_sin_h);
+      float w = bv[static_cast<int>(x * kBvSamples + 0.5f)];
+      for (int k = 0; k < n_others; ++k) w = r * (oa[k][j] * cos_phi + onz[k] * sin_phi) < od[k] ? 0.0f : w;
+      return w;
+    };
     const float base = static_cast<float>(scale * pl.reflectivity * range_res_) * width;
+    const int *lo_p = lo[0].data(), *hi_p = hi[0].data(), *lo_m = lo[1].data(), *hi_m = hi[1].data();
     for (int b = row_lo; b <= row_hi; ++b) {
       const float r = ranges_[b], inv_r = inv_range_[b];
       // Grazing angle ψ: sin ψ = h0 / r, the same for every beam.
@@ -321,23 +351,14 @@ void FlsModel::add_planes(const std::vector<UnitPlane>& planes, float* acc) cons
       const float patch = base * sin_graze * sin_graze * range_loss_[b] / cos_graze;
       float* row = acc + static_cast<size_t>(b) * nb;
       for (int j = 0; j < nb; ++j) {
-        if (b < b_lo[j] || b > b_hi[j]) continue;
+        const bool plus = b >= lo_p[j] && b <= hi_p[j], minus = b >= lo_m[j] && b <= hi_m[j];
+        if (!plus && !minus) continue;
         const float c = std::max(-1.0f, -h0_over_R[j] * inv_r);
         const float sa = std::sqrt(std::max(0.0f, 1 - c * c));
-        float sum = 0;
-        for (int branch = 0; branch < (sa > 0 ? 2 : 1); ++branch) {
-          const float sgn = branch ? -1.0f : 1.0f;
-          const float cos_phi = c0[j] * c - sgn * s0[j] * sa;  // φ = φ0 ± acos(c)
-          const float sin_phi = s0[j] * c + sgn * c0[j] * sa;
-          if (cos_phi < cos_h) continue;
-          bool hidden = false;
-          for (size_t k = 0; k < np; ++k)
-            if (k != i) hidden |= r * (a[k * nb + j] * cos_phi + planes[k].nz * sin_phi) - planes[k].d < -kOcclusionTolerance;
-          if (hidden) continue;
-          const float x = std::min(1.0f, std::fabs(sin_phi) * inv_sin_h);
-          sum += bv_of_sin_[static_cast<int>(x * kBvSamples + 0.5f)];
-        }
-        row[j] += patch * sum;
+        float w = 0;
+        if (plus) w += weight(j, r, c0[j] * c - s0[j] * sa, s0[j] * c + c0[j] * sa);
+        if (minus) w += weight(j, r, c0[j] * c + s0[j] * sa, s0[j] * c - c0[j] * sa);
+        row[j] += patch * w;
       }
     }
   }

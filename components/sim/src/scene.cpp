@@ -160,4 +160,32 @@ void FlsSceneBuilder::build(const WorldPoses& w, const Mount& mount, FlsScene& o
   }
 }
 
+Eigen::Isometry3d camera_to_world(const WorldPoses& w, const Mount& m) {
+  // Optical axes in the sensor's FRD frame: x_opt = y (right), y_opt = z (down), z_opt = x (forward).
+  Eigen::Isometry3d opt = Eigen::Isometry3d::Identity();
+  opt.linear() << 0, 0, 1, 1, 0, 0, 0, 1, 0;
+  return sensor_to_world(w, m) * opt;
+}
+
+CameraScene build_camera_scene(const Scenario& sc, const DockGeometry& g, const WorldPoses& w, const Mount& m) {
+  CameraScene s;
+  const Eigen::Isometry3d cam = camera_to_world(w, m);
+  const Eigen::Isometry3d world_to_cam = cam.inverse();
+  Eigen::Isometry3d comp = Eigen::Isometry3d::Identity();
+  comp.linear() = Eigen::AngleAxisd(w.component_yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  comp.translation() = w.component_p;
+  s.T_cam_comp = world_to_cam * comp;
+  s.up_cam = world_to_cam.linear() * Eigen::Vector3d(0, 0, -1);
+  s.camera_depth = std::max(0.05, cam.translation().z());
+  const Eigen::Isometry3d plat = body_to_world(w.platform_p, w.platform_rpy);
+  for (int k = -1; k <= 1; k += 2)
+    s.floaters.push_back(world_to_cam * (plat * Eigen::Vector3d(0, k * g.floater_spacing / 2, g.platform_draft)));
+  s.floater_axis_cam = world_to_cam.linear() * (plat.linear() * Eigen::Vector3d::UnitX());
+  s.env.attenuation = sc.attenuation;
+  s.env.backscatter = sc.backscatter;
+  s.env.ambient = sc.ambient * std::exp(-0.1 * s.camera_depth);  // daylight fades with depth
+  s.env.sun_glints = sc.sun_glints;
+  return s;
+}
+
 }  // namespace dockline::sim

@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 
+#include "dockline/sim/camera_model.hpp"
 #include "dockline/sim/dock_geometry.hpp"
 #include "dockline/sim/fls_model.hpp"
 #include "dockline/sim/scenario.hpp"
@@ -47,5 +48,12 @@ class FlsSceneBuilder {
   std::vector<Object> objects_;
   Scenario sc_;
 };
+
+// The camera optical frame (x right, y down, z forward) of a forward-looking camera
+// mounted at `m`, in the world.
+Eigen::Isometry3d camera_to_world(const WorldPoses& w, const Mount& m);
+// What the camera sees: the component's pose, the surface above, the floaters, and
+// the water and light of the scenario.
+CameraScene build_camera_scene(const Scenario& sc, const DockGeometry& g, const WorldPoses& w, const Mount& m);
 
 }  // namespace dockline::sim
