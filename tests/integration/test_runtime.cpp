@@ -52,7 +52,7 @@ TEST_CASE("component logs and heartbeats go out on DDS", "[runtime][log]") {
   std::mutex m;
   std::vector<std::string> lines;
   std::shared_ptr<const topics::m::Heartbeat> hb;
-  Subscription<topics::m::LogRecord> logs(topics::kLog.name, {QosProfile::ReliableState, 100}, exec,
+  Subscription<topics::m::LogRecord> logs(topics::kLog.name, topics::kLog.qos, exec,
                                           [&](const MsgPtr<topics::m::LogRecord>& r) {
                                             std::lock_guard lk(m);
                                             lines.push_back(std::string(get_string(r->node)) + ": " +

@@ -329,7 +329,9 @@ void CameraModel::render(const CameraScene& s, uint64_t frame, cv::Mat& out, boo
     return ambient * std::exp(std::clamp(kd * p.dot(up), -50.0, std::log(3.0)));
   };
   // Light scattered into a ray by the water in front of an object (its veiling colour).
-  auto water_path = [&](double su) { return kWater * (ambient * std::max(0.1, 0.8 + 0.7 * su) + veil); };
+  // (Scattering makes the light field more diffuse: a weaker up/down gradient.)
+  const double slope = 0.7 / (1 + 0.5 * c);
+  auto water_path = [&](double su) { return kWater * (ambient * std::max(0.1, 0.8 + slope * su) + veil); };
   // What the camera sees of an object of radiance L at p: contrast falls to the water.
   auto seen = [&](const Rgb& L, const Eigen::Vector3d& p) {
     const double d = p.norm();
@@ -342,13 +344,13 @@ void CameraModel::render(const CameraScene& s, uint64_t frame, cv::Mat& out, boo
   {
     cv::Mat lo(lo_h_, lo_w_, bayer ? CV_8UC4 : CV_8UC1);
     const float ux = float(up.x()), uy = float(up.y()), uz = float(up.z());
-    const float fdepth = float(depth), fc = float(c), fa = float(ambient), fveil = float(veil);
+    const float fdepth = float(depth), fc = float(c), fa = float(ambient), fveil = float(veil), fslope = float(slope);
     for (int j = 0; j < lo_h_; ++j) {
       const cv::Vec3f* r = lo_rays_.ptr<cv::Vec3f>(j);
       uint8_t* o = lo.ptr<uint8_t>(j);
       for (int i = 0; i < lo_w_; ++i) {
         const float su = r[i][0] * ux + r[i][1] * uy + r[i][2] * uz;
-        const float w = fa * std::max(0.1f, 0.8f + 0.7f * su) + fveil;
+        const float w = fa * std::max(0.1f, 0.8f + fslope * su) + fveil;
         Rgb col = kWater * w;
         if (su > 0.02f) {  // the surface: Snell's window (bright sky) or internal reflection
           const float ts = std::exp(-fc * fdepth / su);
@@ -566,15 +568,17 @@ void CameraModel::render(const CameraScene& s, uint64_t frame, cv::Mat& out, boo
     }
   });
 
-  // LED halo: light scattered forward by the water; wider and, relative to the direct
-  // image, stronger the more turbid the water (decays with ~c/4 instead of c).
+  // LED halo: the LEDs' light scattered (mostly more than once) by the water between; a
+  // phenomenological glow that is faint in clear water, grows wider with the optical depth
+  // c·d and outlives the direct image, as it is lost to absorption (~0.3 c) rather than c.
   if (led > 0) {
     items.emplace_back(led_p.norm() - 1e-3, [&] {
       cv::Point2f q;
       if (!to_px(led_p, q)) return;
       const double d = led_p.norm(), cd = c * d;
-      const double A = led * 3.0 * std::exp(-0.25 * cd) * (1 - std::exp(-0.3 * cd));
-      const double sg = std::hypot(fx * g.led_radius * (1.2 + cd) / led_p.z(), blur_px(d));
+      const double spread = 1 + 0.5 * cd;
+      const double A = led * 6.0 * std::pow(1 - std::exp(-0.5 * cd), 2) * std::exp(-0.3 * cd) / spread;
+      const double sg = std::hypot(fx * 2 * g.led_radius * spread / led_p.z(), blur_px(d));
       draw_glow(q, A, sg, kLed);
     });
   }

@@ -119,7 +119,6 @@ FlsModel::FlsModel(const FlsConfig& cfg) : cfg_(cfg) {
   range_res_ = (cfg_.max_range - cfg_.min_range) / std::max(1, nr - 1);
   half_fov_v_ = cfg_.fov_v / 2;
   sin_half_fov_v_ = std::sin(half_fov_v_);
-  cos_half_fov_v_ = std::cos(half_fov_v_);
 
   azimuths_.resize(nb);
   cos_az_.resize(nb);
@@ -294,6 +293,18 @@ void FlsModel::add_planes(const std::vector<UnitPlane>& planes, float* acc) cons
     return std::min(nr - 1, static_cast<int>(std::floor((r - cfg_.min_range) / range_res_ + 1e-6)));
   };
 
+  // Beyond the range where every ray of a beam's fan has met some plane, nothing is seen.
+  std::vector<double> visible(nb, 2 * cfg_.max_range);
+  for (size_t k = 0; k < np; ++k)
+    for (int j = 0; j < nb; ++j) {
+      const double A = a_of[k * nb + j], B = planes[k].nz, R = std::hypot(A, B);
+      if (R < 1e-9) continue;
+      const double phi0 = std::atan2(B, A);
+      // g(φ) = -cos(φ - φ0) = h0 / (r R); the smallest over the fan gives the last hit.
+      const double g_min = std::fabs(phi0) <= h ? -1.0 : std::min(-std::cos(h - phi0), -std::cos(-h - phi0));
+      if (g_min > 1e-9) visible[j] = std::min(visible[j], planes[k].h0 / (R * g_min));
+    }
+
   for (size_t i = 0; i < np; ++i) {
     const UnitPlane& pl = planes[i];
     if (!(pl.reflectivity > 0)) continue;
@@ -314,7 +325,7 @@ void FlsModel::add_planes(const std::vector<UnitPlane>& planes, float* acc) cons
         // r = h0 / (R (-cos a)) grows as a falls towards π/2.
         const double g1 = -std::cos(a1), g2 = -std::cos(a2);
         lo[br][j] = to_bin_lo(pl.h0 / (R * g2));
-        hi[br][j] = to_bin_hi(g1 > 1e-9 ? std::min(pl.h0 / (R * g1), 2 * cfg_.max_range) : 2 * cfg_.max_range);
+        hi[br][j] = to_bin_hi(g1 > 1e-9 ? std::min(pl.h0 / (R * g1), visible[j]) : visible[j]);
         row_lo = std::min(row_lo, lo[br][j]);
         row_hi = std::max(row_hi, hi[br][j]);
       }
@@ -364,8 +375,16 @@ void FlsModel::add_planes(const std::vector<UnitPlane>& planes, float* acc) cons
   }
 }
 
-void FlsModel::render_clean(const FlsScene& scene, cv::Mat& out) const {
+namespace {
+// Per-thread scratch for the echo power, so render stays const and reentrant.
+std::vector<float>& scratch() {
   thread_local std::vector<float> acc;
+  return acc;
+}
+}  // namespace
+
+void FlsModel::render_clean(const FlsScene& scene, cv::Mat& out) const {
+  std::vector<float>& acc = scratch();
   accumulate(scene, acc);
   if (!out.isContinuous()) out.release();
   out.create(cfg_.bins, cfg_.beams, CV_8UC1);
@@ -374,7 +393,7 @@ void FlsModel::render_clean(const FlsScene& scene, cv::Mat& out) const {
 }
 
 void FlsModel::render(const FlsScene& scene, uint64_t ping, cv::Mat& out) const {
-  thread_local std::vector<float> acc;
+  std::vector<float>& acc = scratch();
   accumulate(scene, acc);
   const int nb = cfg_.beams, nr = cfg_.bins;
   const uint64_t key = hash(cfg_.seed, ping);

@@ -76,7 +76,9 @@ inline constexpr Topic<m::Heartbeat> kHeartbeat{"/dockline/heartbeat", {QosProfi
 // Heartbeats carry no key, so every component's writer feeds one instance: a reader
 // keeps many samples, or the burst of latched heartbeats at start-up overwrites itself.
 inline constexpr QosSpec kHeartbeatReaderQos{QosProfile::Latched, 256};
-inline constexpr Topic<m::LogRecord> kLog{"/dockline/log", {QosProfile::ReliableState, 100}};
+// Transient-local like ROS 2's /rosout: a reader that joins late still gets the recent
+// records, so the lines a process logs before discovery completes are not lost.
+inline constexpr Topic<m::LogRecord> kLog{"/dockline/log", {QosProfile::Latched, 200}};
 inline constexpr Topic<m::ParamRequest> kParamRequest{"/dockline/param/request", {QosProfile::Command, 100}};
 inline constexpr Topic<m::ParamReply> kParamReply{"/dockline/param/reply", {QosProfile::Command, 100}};
 inline constexpr Topic<m::ParameterEvent> kParameterEvents{"/parameter_events", {QosProfile::ReliableState, 100}};

@@ -31,6 +31,7 @@
 // (noise floor · (1 + stripes) + DVL burst)·E'; sparse electronic spikes added after
 // that (no speckle). Everything is seeded from (seed, ping): deterministic.
 #include <cstdint>
+#include <numbers>
 #include <vector>
 
 #include <Eigen/Core>
@@ -41,8 +42,8 @@ namespace dockline::sim {
 struct FlsConfig {
   int beams = 512;                    // [-] 1..2048
   int bins = 500;                     // [-] 1..4096
-  double fov_h = 130.0 * 3.14159265358979323846 / 180.0;  // [rad] horizontal field of view, (0, pi)
-  double fov_v = 20.0 * 3.14159265358979323846 / 180.0;   // [rad] vertical field of view, (0, pi)
+  double fov_h = 130.0 * std::numbers::pi / 180;  // [rad] horizontal field of view, (0, pi)
+  double fov_v = 20.0 * std::numbers::pi / 180;   // [rad] vertical field of view, (0, pi)
   double min_range = 0.5;             // [m] centre of bin 0, > 0
   double max_range = 60.0;            // [m] centre of the last bin, > min_range
   double sound_speed = 1500.0;        // [m/s] > 0
@@ -135,7 +136,7 @@ class FlsModel {
   std::vector<float> azimuths_, ranges_;
   std::vector<float> cos_az_, sin_az_;
   double beam_width_ = 0, range_res_ = 0;
-  double half_fov_v_ = 0, sin_half_fov_v_ = 0, cos_half_fov_v_ = 0;
+  double half_fov_v_ = 0, sin_half_fov_v_ = 0;
   int beam_taps_ = 0;              // beam kernel half-width [beams]
   double beam_weight_sum_ = 1;     // Σ of the beam kernel over integer offsets
   std::vector<float> echo_loss_;   // per bin

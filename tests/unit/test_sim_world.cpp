@@ -1,0 +1,196 @@
+// Scenario validation, world physics and the sensor scenes of the simulator.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "dockline/core/error.hpp"
+#include "dockline/sim/scene.hpp"
+#include "dockline/sim/world.hpp"
+#include "test_support.hpp"
+
+using namespace dockline;
+using namespace dockline::sim;
+using dockline::testing::TempDir;
+
+namespace {
+std::string scen(const std::string& name) { return dockline::testing::source_dir() + "/config/scenarios/" + name; }
+std::string error_of(const TempDir& d, const std::string& text) {
+  try {
+    load_scenario(d.write("s.yaml", text));
+    return "";
+  } catch (const Error& e) {
+    return e.what();
+  }
+}
+Scenario calm() {
+  Scenario s;
+  s.vehicle_start = {-10, 0, 3};
+  return s;
+}
+}  // namespace
+
+TEST_CASE("the shipped scenarios load with the paper's numbers", "[sim][scenario]") {
+  auto d = load_scenario(scen("default.yaml"));
+  CHECK(d.vehicle_start == Eigen::Vector3d(-50, 0, 3));  // 50 m in front, 3 m deep (paper 5.1)
+  CHECK(d.component_depth == 2.5);
+  auto p = load_scenario(scen("pool.yaml"));
+  CHECK(p.pool);
+  CHECK(p.pool_length == 9.0);
+  CHECK(p.pool_width == 3.0);
+  CHECK(p.pool_depth == 2.8);
+  CHECK(p.component_depth == 1.5);
+  auto s = load_scenario(scen("sea.yaml"));
+  CHECK(s.component_depth == 4.5);
+  CHECK(s.vehicle_start.z() == 3.0);
+  CHECK(s.sonar_noise > d.sonar_noise);
+}
+
+TEST_CASE("malformed scenarios name the file, line and key", "[sim][scenario]") {
+  TempDir d;
+  CHECK_THAT(error_of(d, "vehicle:\n  start: {north: far}\n"),
+             Catch::Contains("s.yaml:2: scenario: vehicle.start.north: expected double, got 'far'"));
+  CHECK_THAT(error_of(d, "waves:\n  hs: 9\n"), Catch::Contains("s.yaml:2: scenario: waves.hs: value 9.0 is above the maximum 4.0"));
+  CHECK_THAT(error_of(d, "dock:\n  depth: 3\n"), Catch::Contains("s.yaml:2: scenario: unknown parameter 'dock.depth'"));
+  CHECK_THAT(error_of(d, "a: [1, 2\n"), Catch::Contains("YAML syntax error"));
+  CHECK_THAT(error_of(d, "dock: {component_depth: 9, cable_length: 5}\n"), Catch::Contains("deeper than the cable"));
+  CHECK_THAT(error_of(d, "distractors: {floaters: [1, 2, 3]}\n"), Catch::Contains("odd count"));
+  CHECK_THAT(error_of(d, "- 1\n"), Catch::Contains("a scenario is a map"));
+}
+
+TEST_CASE("with no setpoint the slightly buoyant vehicle rises", "[sim][world]") {
+  World w(calm());
+  for (int i = 0; i < 3000; ++i) w.step(0.01);
+  CHECK(w.vehicle().p.z() < 2.5);  // ~4 cm/s: 1.5 N of buoyancy against the heave drag
+}
+
+TEST_CASE("the pilot reaches a world waypoint and holds depth", "[sim][world]") {
+  World w(calm());
+  Setpoint sp;
+  sp.value = {0, 5, 4, M_PI / 2};
+  w.set_setpoint(sp);
+  for (int i = 0; i < 9000; ++i) {
+    if (i % 50 == 0) w.set_setpoint(sp);  // re-sent like a guidance node does
+    w.step(0.01);
+  }
+  CHECK((w.vehicle().p - Eigen::Vector3d(0, 5, 4)).norm() < 0.1);
+  CHECK(std::abs(w.vehicle().yaw - M_PI / 2) < 0.05);
+}
+
+TEST_CASE("speed never exceeds 3 knots", "[sim][world]") {
+  World w(calm());
+  Setpoint sp;
+  sp.value = {200, 0, 3, 0};
+  w.set_setpoint(sp);
+  double vmax = 0;
+  for (int i = 0; i < 6000; ++i) {
+    if (i % 50 == 0) w.set_setpoint(sp);
+    w.step(0.01);
+    vmax = std::max(vmax, w.vehicle().v.norm());
+  }
+  CHECK(vmax <= 1.55);
+  CHECK(vmax > 1.3);
+}
+
+TEST_CASE("a higher-priority request wins over a lower one", "[sim][world]") {
+  World w(calm());
+  Setpoint normal, safety;
+  normal.value = {0, 0, 3, 0};
+  normal.priority = 10;
+  safety.is_velocity = true;
+  safety.value = {0, 0, -0.3, 0};  // go up
+  safety.priority = 50;
+  for (int i = 0; i < 1000; ++i) {
+    w.set_setpoint(safety);
+    w.set_setpoint(normal);
+    w.step(0.01);
+  }
+  CHECK(w.vehicle().p.z() < 1.0);
+}
+
+TEST_CASE("waves heave the platform with the significant height asked for", "[sim][world]") {
+  Scenario s = calm();
+  s.wave_hs = 1.0;
+  s.wave_tp = 6;
+  World w(s);
+  double sum = 0, sum2 = 0;
+  int n = 0;
+  for (int i = 0; i < 60000; ++i) {
+    w.step(0.01);
+    double h = w.platform_heave();
+    sum += h, sum2 += h * h, ++n;
+  }
+  double sd = std::sqrt(sum2 / n - (sum / n) * (sum / n));
+  CHECK(4 * sd == Approx(1.0).epsilon(0.25));  // Hs = 4 sigma
+  // With the payout fixed the component follows the platform.
+  CHECK(w.payout() == Approx(s.component_depth));
+}
+
+TEST_CASE("the vehicle rising under the magnet latches", "[sim][world]") {
+  Scenario s = calm();
+  s.vehicle_start = {0, 0, s.component_depth + 0.25 + 0.4};
+  World w(s);
+  Setpoint sp;
+  sp.value = {0, 0, 0, 0};
+  sp.disable = {false, false, true, false};  // vertical thruster off: buoyancy lifts it
+  for (int i = 0; i < 3000 && !w.latched(); ++i) {
+    if (i % 50 == 0) w.set_setpoint(sp);
+    w.step(0.01);
+  }
+  REQUIRE(w.latched());
+  CHECK(w.contact());
+  CHECK(w.max_contact_speed() < 0.3);
+}
+
+TEST_CASE("a hull striking the component is a contact with its speed", "[sim][world]") {
+  Scenario s = calm();
+  s.vehicle_start = {-3, 0, s.component_depth};
+  World w(s);
+  Setpoint sp;
+  sp.is_velocity = true;
+  sp.value = {0.5, 0, 0, 0};
+  for (int i = 0; i < 2000 && w.max_contact_speed() == 0; ++i) {
+    w.set_setpoint(sp);
+    w.step(0.01);
+  }
+  CHECK(w.max_contact_speed() == Approx(0.5).margin(0.1));
+}
+
+TEST_CASE("the docking component appears in the sonar at its range and bearing", "[sim][scene]") {
+  Scenario s = calm();
+  s.sonar_noise = 0;
+  FlsSceneBuilder b(s, DockGeometry{});
+  FlsConfig c;
+  c.stripe_count = 0;
+  c.spikes_per_ping = 0;
+  c.dvl_burst_probability = 0;
+  FlsModel fls(c);
+  WorldPoses w;
+  w.vehicle_p = {-20, -5, 2.5};       // 20 m south, 5 m west of the component at 2.5 m
+  w.component_p = {0, 0, 2.5};
+  w.platform_p = {0, 0, -60};  // platform out of the fan: only the component is seen
+  Mount m{{0, 0, 0}, 0};
+  FlsScene scene;
+  b.build(w, m, scene);
+  cv::Mat img;
+  fls.render_clean(scene, img);
+  double mx;
+  cv::Point at;
+  cv::minMaxLoc(img, nullptr, &mx, nullptr, &at);
+  const double r = std::hypot(20.0, 5.0), az = std::atan2(5.0, 20.0);
+  CHECK(std::abs(at.y - fls.bin_of(r)) <= 3);
+  CHECK(std::abs(at.x - fls.beam_of(az)) <= 2);
+}
+
+TEST_CASE("the camera scene puts the component straight ahead when the vehicle faces it", "[sim][scene]") {
+  WorldPoses w;
+  w.vehicle_p = {-2, 0, 2.5};
+  w.component_p = {0, 0, 2.5};
+  Mount m{{0, 0, 0}, 0};
+  auto cs = build_camera_scene(calm(), DockGeometry{}, w, m);
+  Eigen::Vector3d t = cs.T_cam_comp.translation();
+  CHECK(t.z() == Approx(2.0));   // forward
+  CHECK(t.x() == Approx(0.0).margin(1e-9));
+  CHECK(t.y() == Approx(0.0).margin(1e-9));
+  CHECK(cs.up_cam.y() == Approx(-1.0));  // up is -y in the optical frame
+  CHECK(cs.camera_depth == Approx(2.5));
+}
