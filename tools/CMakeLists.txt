@@ -6,6 +6,7 @@ add_executable(dockline
   cli/cmd_bench.cpp
   cli/cmd_snapshot.cpp
   cli/bench_sim.cpp
+  cli/cmd_scenario.cpp
 )
 target_compile_definitions(dockline PRIVATE DOCKLINE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)

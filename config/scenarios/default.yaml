@@ -1,6 +1,6 @@
 # Paper §5.1 (software-in-the-loop): the vehicle 50 m in front of the dock at 3 m
 # depth, the docking component at 2.5 m, clear calm water, a support vessel nearby.
-# Every key, its unit and range: `dockline sim keys` (or components/sim/README.md).
+# Every key, its unit and range: `dockline scenario keys` (and components/sim/README.md).
 name: default (paper 5.1, clear and calm)
 seed: 1
 duration: 300            # [s]

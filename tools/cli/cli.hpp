@@ -32,5 +32,6 @@ int cmd_node(Args a);
 int cmd_param(Args a);
 int cmd_bench(Args a);
 int cmd_snapshot(Args a);
+int cmd_scenario(Args a);
 
 }  // namespace dockline::cli

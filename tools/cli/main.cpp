@@ -30,6 +30,10 @@ introspection (reads the DDS graph directly, no daemon)
   param set NODE NAME VALUE          change a parameter at run time (validated)
   snapshot TOPIC -o FILE.png         one sonar ping (fan with range rings) or camera frame as PNG
 
+simulation
+  scenario keys                      every scenario key with type, unit, default, range
+  scenario check FILE                validate a scenario file (file:line: key: what is wrong)
+
 benchmarks (last line: key=value pairs)
   bench transport --size BYTES --rate HZ --duration S [--mode inter|intra] [--ddsperf]
                                      (rate 0: as fast as the transport takes; --ddsperf: run
@@ -104,6 +108,7 @@ int main(int argc, char** argv) {
     else if (cmd == "param") rc = cmd_param(Args(a));
     else if (cmd == "bench") rc = cmd_bench(Args(a));
     else if (cmd == "snapshot") rc = cmd_snapshot(Args(a));
+    else if (cmd == "scenario") rc = cmd_scenario(Args(a));
     else {
       std::fprintf(stderr, "dockline: unknown command '%s'\n\n%s", cmd.c_str(), kUsage);
       return 2;
