@@ -14,14 +14,21 @@ target_compile_definitions(dockline_test_main PUBLIC
 # Each test executable gets its own DDS domain, so parallel tests never hear each other;
 # DDS stays on loopback (config/dds/loopback.xml, set by support/test_main.cpp).
 set(_domain 10)
+# LOCK: a ctest resource lock for tests that share something global (the simulator's
+# /clock, the GigE Vision camera address 127.0.0.1).
 function(dockline_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(ARG "" "LOCK" "" ${ARGN})
+  add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE dockline_test_main)
   add_dependencies(${name} dockline test_components)
   math(EXPR _d "${_domain} + 1")
   set(_domain ${_d} PARENT_SCOPE)
   # (one variable only: catch_discover_tests splits lists; test_main sets the rest)
-  catch_discover_tests(${name} PROPERTIES ENVIRONMENT "ROS_DOMAIN_ID=${_d}" TEST_PREFIX "${name}:")
+  set(_props ENVIRONMENT "ROS_DOMAIN_ID=${_d}")
+  if(ARG_LOCK)
+    list(APPEND _props RESOURCE_LOCK ${ARG_LOCK})
+  endif()
+  catch_discover_tests(${name} PROPERTIES ${_props} TEST_PREFIX "${name}:")
 endfunction()
 
 dockline_test(unit_names_qos unit/test_names_qos.cpp)
@@ -33,3 +40,4 @@ target_link_libraries(unit_sim PRIVATE dockline_sim)
 dockline_test(int_pubsub integration/test_pubsub.cpp)
 dockline_test(int_launch integration/test_launch_run.cpp)
 dockline_test(int_runtime integration/test_runtime.cpp)
+dockline_test(int_sim integration/test_sim.cpp LOCK sim_world)

@@ -1,0 +1,90 @@
+// The simulator and the sonar driver over real DDS: sim time, sensor topics, pings.
+#include <catch2/catch.hpp>
+
+#include <signal.h>
+
+#include <atomic>
+#include <mutex>
+
+#include "dockline/core/pubsub.hpp"
+#include "dockline/core/runtime.hpp"
+#include "dockline/topics.hpp"
+#include "test_support.hpp"
+
+using namespace dockline;
+using namespace dockline::testing;
+namespace m = topics::m;
+
+namespace {
+std::vector<std::string> product_plugins() {
+  // The product's plugin folder, next to the test components' one.
+  return {"DOCKLINE_PLUGIN_PATH=" + std::string(DOCKLINE_TEST_PLUGIN_DIR) + "/../dockline"};
+}
+std::string scen(const std::string& n) { return source_dir() + "/config/scenarios/" + n; }
+}  // namespace
+
+TEST_CASE("the simulator runs faster than real time and feeds the sonar driver", "[sim][run]") {
+  std::string vns = unique("veh");
+  Child l({dockline_bin(), "launch", source_dir() + "/bringup/sim_sensors.launch.yaml", "speed:=10",
+           "vehicle_ns:=" + vns, "scenario:=" + scen("default.yaml")},
+          product_plugins());
+  Executor e("obs", Runtime::get().clock());
+  std::mutex mx;
+  std::vector<std::pair<int64_t, int64_t>> clock;  // (wall, sim)
+  std::shared_ptr<const m::SonarImage> ping;
+  std::shared_ptr<const m::NavState> nav;
+  int pings = 0;
+  Subscription<m::Clock> c(topics::kClock.name, {QosProfile::SensorData, 50}, e, [&](const MsgPtr<m::Clock>& k) {
+    std::lock_guard lk(mx);
+    clock.emplace_back(Clock::steady_ns(), k->time_ns);
+  });
+  Subscription<m::SonarImage> s("/" + vns + "/sonar/image", topics::kSonarImage.qos, e, [&](const MsgPtr<m::SonarImage>& p) {
+    std::lock_guard lk(mx);
+    ping = p;
+    ++pings;
+  });
+  Subscription<m::NavState> n("/" + vns + "/nav/state", topics::kNavState.qos, e, [&](const MsgPtr<m::NavState>& p) {
+    std::lock_guard lk(mx);
+    nav = p;
+  });
+  e.start_thread();
+  REQUIRE(wait_until([&] { std::lock_guard lk(mx); return pings >= 20 && nav && clock.size() > 100; }, 30));
+  e.stop();
+  l.signal(SIGINT);
+  CHECK(l.wait_exit(15) == 0);
+  std::lock_guard lk(mx);
+  // Simulated time runs ahead of the wall clock (speed 10; loosely, to stay robust on a busy machine).
+  double wall = static_cast<double>(clock.back().first - clock.front().first) * 1e-9;
+  double sim = static_cast<double>(clock.back().second - clock.front().second) * 1e-9;
+  CHECK(sim > 3 * wall);
+  // A ping carries its full metadata and is stamped in simulated time.
+  CHECK(ping->n_beams == 512);
+  CHECK(ping->n_bins == 500);
+  CHECK(ping->data._length == 512u * 500u);
+  CHECK(ping->beam_azimuths._length == 512);
+  CHECK(ping->ranges._length == 500);
+  CHECK(ping->ranges._buffer[499] == Approx(60.0));
+  CHECK(ping->source == dockline_msgs_msg_dds__SonarImage__SOURCE_SIM);
+  CHECK(ping->sound_speed == 1500.0);
+  CHECK(ping->header.stamp_ns < clock.back().second + 1'000'000'000);
+  CHECK(ping->header.stamp_ns > 0);
+  // Navigation starts where the scenario puts the vehicle (with drift and noise).
+  CHECK(nav->north == Approx(-50).margin(2.0));
+  CHECK(nav->depth == Approx(3.0).margin(1.5));
+}
+
+TEST_CASE("a ping rate the range does not allow is refused at start", "[sim][sonar]") {
+  Child c({dockline_bin(), "run", "sonar_driver::SonarDriver", "-p", "scenario:=" + scen("default.yaml"), "-p",
+           "range:=60.0", "-p", "ping_rate:=20.0"},
+          product_plugins());
+  REQUIRE(c.wait_exit(15) == 3);
+  CHECK(c.output().find("ping_rate 20.000000 Hz exceeds 12.500000 Hz") != std::string::npos);
+}
+
+TEST_CASE("a bad scenario stops the simulator with file:line", "[sim][scenario]") {
+  TempDir d;
+  auto f = d.write("bad.yaml", "waves:\n  hs: -1\n");
+  Child c({dockline_bin(), "run", "sim::World", "-p", "scenario:=" + f}, product_plugins());
+  REQUIRE(c.wait_exit(15) == 3);
+  CHECK(c.output().find("bad.yaml:2: scenario: waves.hs: value -1.0 is below the minimum 0.0") != std::string::npos);
+}
