@@ -194,3 +194,17 @@ TEST_CASE("the camera scene puts the component straight ahead when the vehicle f
   CHECK(cs.up_cam.y() == Approx(-1.0));  // up is -y in the optical frame
   CHECK(cs.camera_depth == Approx(2.5));
 }
+
+TEST_CASE("the winch plant pays out at the commanded speed and moves the component", "[sim][world]") {
+  Scenario s = calm();
+  World w(s);
+  const double z0 = w.component_position().z();
+  w.set_winch_speed(0.2);
+  for (int i = 0; i < 500; ++i) w.step(0.01);  // 5 s, including the 0.2 s ramp
+  CHECK(w.payout() - s.component_depth == Approx(0.98).margin(0.03));
+  CHECK(w.component_position().z() - z0 == Approx(0.98).margin(0.03));
+  CHECK(w.line_pull() == Approx(60.0).margin(1.0));
+  w.set_winch_speed(-5.0);  // clamped to the drum's 0.5 m/s
+  for (int i = 0; i < 100; ++i) w.step(0.01);
+  CHECK(w.winch_line_speed() == Approx(-0.5));
+}

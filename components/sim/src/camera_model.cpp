@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <functional>
+#include <iterator>
 #include <stdexcept>
 #include <utility>
 
@@ -165,12 +167,21 @@ int read_positive_int(const cv::FileStorage& fs, const std::string& path, const 
 }  // namespace
 
 CameraIntrinsics CameraIntrinsics::load(const std::string& path) {
+  std::ifstream file(path);
+  if (!file) throw std::runtime_error(path + ": cannot open");
+  std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  // ROS camera_calibration writes plain YAML; OpenCV's parser wants its directive first.
+  if (text.rfind("%YAML", 0) != 0) text = "%YAML:1.0\n" + text;
   cv::FileStorage fs;
   try {
-    if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_AUTO))
-      throw std::runtime_error(path + ": cannot open");
+    if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML))
+      throw std::runtime_error(path + ": not a valid YAML file");
   } catch (const cv::Exception& e) {
-    throw std::runtime_error(path + ": not a valid OpenCV YAML file: " + e.msg);
+    // OpenCV puts the parser's "(line): reason" where the function name usually goes.
+    std::string why = e.func.empty() ? e.err : e.func;
+    if (const size_t close = why.find("): "); why.rfind('(', 0) == 0 && close != std::string::npos)
+      why = "line " + why.substr(1, close - 1) + why.substr(close + 1);
+    throw std::runtime_error(path + ": not a valid YAML file: " + why);
   }
   CameraIntrinsics in;
   in.width = read_positive_int(fs, path, "image_width");
@@ -467,7 +478,8 @@ void CameraModel::render(const CameraScene& s, uint64_t frame, cv::Mat& out, boo
       cv::Point2f q;
       if (!to_px(p, q)) continue;
       const double d = p.norm();
-      items.emplace_back(d, [&, p, q, d, size, flicker] {
+      // On the surface: behind everything under it, floaters included.
+      items.emplace_back(1e6 + d, [&, p, q, d, size, flicker] {
         const double sg = std::hypot(fx * size / p.z(), blur_px(d));
         draw_glow(q, 6.0 * ambient * flicker * std::exp(-c * d), sg, kLed);
       });

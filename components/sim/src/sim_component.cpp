@@ -28,6 +28,7 @@ class WorldComponent : public Component {
         .add_double("pressure_rate", 10.0, "Hz", "pressure sensor rate (vehicle and component)").range(1, 200).read_only()
         .add_double("magnetometer_rate", 100.0, "Hz", "magnetometer rate").range(1, 1000).read_only()
         .add_double("truth_rate", 20.0, "Hz", "ground truth rate").range(1, 1000).read_only()
+        .add_double("winch_rate", 100.0, "Hz", "winch feedback rate (the winch controller's loop)").range(1, 1000).read_only()
         .add_string("vehicle_ns", "vehicle", "namespace of the vehicle's topics")
         .read_only()
         .add_string("dock_ns", "dock", "namespace of the dock's topics")
@@ -43,6 +44,13 @@ class WorldComponent : public Component {
     mag_pub_ = ctx.publisher_at(vns, topics::kMagnetometer);
     comp_press_pub_ = ctx.publisher_at(dns, topics::kComponentPressure);
     truth_pub_ = ctx.publisher(topics::kGroundTruth);
+    feedback_pub_ = ctx.publisher_at(dns, topics::kWinchFeedback);
+    ctx.subscribe_at(dns, topics::kWinchDrive, [this](const MsgPtr<m::WinchDrive>& d) {
+      std::lock_guard lk(m_);
+      world_.set_winch_speed(d->brake ? 0.0 : d->line_speed);
+      world_.set_magnet(d->magnet_on);
+      world_.set_beacon(d->beacon_on);
+    });
     ctx.subscribe_at(vns, topics::kWorldWaypointReq, [this](const MsgPtr<m::WorldWaypointReq>& r) {
       Setpoint sp;
       sp.value = {r->position[0], r->position[1], r->position[2], r->yaw};
@@ -127,6 +135,18 @@ class WorldComponent : public Component {
       for (int i = 0; i < 3; ++i) msg->field[i] = b[i], msg->covariance[i * 4] = 2.5e-15;
       mag_pub_->publish(std::move(msg));
     }
+    if (every("winch_rate")) {
+      auto msg = make_msg<m::WinchFeedback>();
+      stamp(*msg, t, "winch");
+      msg->payout = world_.payout();
+      msg->line_speed = world_.winch_line_speed();
+      msg->line_pull = world_.line_pull();
+      msg->platform_heave = world_.platform_heave();
+      msg->platform_heave_rate = world_.platform_heave_rate();
+      msg->latch_switch = world_.latched();
+      msg->magnet_on = world_.magnet_on();
+      feedback_pub_->publish(std::move(msg));
+    }
     if (every("truth_rate")) {
       const auto& v = world_.vehicle();
       auto msg = make_msg<m::GroundTruth>();
@@ -204,6 +224,7 @@ class WorldComponent : public Component {
   std::shared_ptr<Publisher<m::Pressure>> press_pub_, comp_press_pub_;
   std::shared_ptr<Publisher<m::MagneticField>> mag_pub_;
   std::shared_ptr<Publisher<m::GroundTruth>> truth_pub_;
+  std::shared_ptr<Publisher<m::WinchFeedback>> feedback_pub_;
 };
 
 }  // namespace dockline::sim

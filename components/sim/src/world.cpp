@@ -188,7 +188,9 @@ void World::step_dock(double dt) {
   Eigen::Vector3d prev = comp_p_;
   comp_p_.head<2>() += (target.head<2>() - comp_p_.head<2>()) * std::min(1.0, dt / 2.0);
   comp_p_.z() = target.z();
+  Eigen::Vector3d v_prev = comp_v_;
   comp_v_ = (comp_p_ - prev) / dt;
+  comp_acc_z_ = (comp_v_.z() - v_prev.z()) / dt;
 }
 
 void World::check_contact() {
@@ -237,6 +239,21 @@ NavEstimate World::nav() {
   n.yaw = wrap(veh_.yaw + yaw_bias_ + 0.0005 * n01_(rng_));
   n.r = veh_.r + 0.0005 * n01_(rng_);
   return n;
+}
+
+double World::line_pull() const {
+  // The component's weight in water (about 60 N), plus a latched vehicle's (it floats: a
+  // little less), plus what it takes to accelerate them with the cable.
+  double w = 60.0 + (latched_ ? -vp_.buoyancy : 0.0);
+  double mass = 12.0 + (latched_ ? vp_.mass + vp_.added_mass_heave : 0.0);
+  return std::max(0.0, w - mass * comp_acc_z_);
+}
+
+double World::platform_heave_rate() const {
+  double eta_dot = 0;
+  double x = sc_.dock_ne.x() * std::cos(sc_.wave_dir) + sc_.dock_ne.y() * std::sin(sc_.wave_dir);
+  for (auto& c : waves_) eta_dot += -c.a * c.w * std::sin(c.w * t_ - c.k * x + c.phase);
+  return eta_dot;
 }
 
 double World::vehicle_pressure_depth() { return veh_.p.z() + 0.01 * n01_(rng_); }

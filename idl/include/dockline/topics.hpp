@@ -35,6 +35,8 @@ DOCKLINE_MSG(dockline_msgs_msg_dds__WinchCommand_)
 DOCKLINE_MSG(dockline_msgs_msg_dds__WinchStatus_)
 DOCKLINE_MSG(dockline_msgs_msg_dds__DockHealth_)
 DOCKLINE_MSG(dockline_msgs_msg_dds__GroundTruth_)
+DOCKLINE_MSG(dockline_msgs_msg_dds__WinchDrive_)
+DOCKLINE_MSG(dockline_msgs_msg_dds__WinchFeedback_)
 
 namespace dockline::topics {
 
@@ -68,6 +70,8 @@ using WinchCommand = dockline_msgs_msg_dds__WinchCommand_;
 using WinchStatus = dockline_msgs_msg_dds__WinchStatus_;
 using DockHealth = dockline_msgs_msg_dds__DockHealth_;
 using GroundTruth = dockline_msgs_msg_dds__GroundTruth_;
+using WinchDrive = dockline_msgs_msg_dds__WinchDrive_;
+using WinchFeedback = dockline_msgs_msg_dds__WinchFeedback_;
 }  // namespace m
 
 // Runtime topics (global).
@@ -113,6 +117,9 @@ inline constexpr Topic<m::WinchCommand> kWinchCommand{"winch/command", {QosProfi
 inline constexpr Topic<m::WinchStatus> kWinchStatus{"winch/status", {QosProfile::ReliableState, 10}};
 inline constexpr Topic<m::Pressure> kComponentPressure{"component/pressure", {QosProfile::SensorData, 20}};
 inline constexpr Topic<m::DockHealth> kDockHealth{"health", {QosProfile::Latched, 1}};
+// Controller <-> winch hardware (the sim's plant in SIL), at the 100 Hz loop rate: only the newest matters.
+inline constexpr Topic<m::WinchDrive> kWinchDrive{"winch/drive", {QosProfile::SensorData, 5}};
+inline constexpr Topic<m::WinchFeedback> kWinchFeedback{"winch/feedback", {QosProfile::SensorData, 5}};
 
 // Simulation only: the truth, for evaluation (never read by vehicle or dock software).
 inline constexpr Topic<m::GroundTruth> kGroundTruth{"/sim/ground_truth", {QosProfile::ReliableState, 20}};

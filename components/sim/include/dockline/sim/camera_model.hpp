@@ -13,9 +13,10 @@
 //   exp(-c·depth/s), plus the veil 0.6·backscatter;
 //   an object at distance d: L·t + water·(1 - t), t = exp(-c·d)  (contrast falls to the
 //   water colour), blurred by forward scattering of σ = forward_scatter·c·d [rad].
-//   Guiding LEDs light the enclosure at 2.5·led_intensity (saturates: the "LED blob"), the
-//   marker plates at 0.75·led_intensity, and a halo of forward-scattered light grows with
-//   c·d. Sun glints peak at 6·ambient. LEDs and glints share one hue (cyan-green).
+//   Guiding LEDs light the enclosure at 1.4·led_intensity (saturates: the "LED blob") and
+//   the marker plates at 0.75·led_intensity; their halo of scattered light widens with c·d
+//   and outlives the direct image in turbid water. Sun glints peak at 6·ambient. LEDs and
+//   glints share one cyan-green hue; the white buoy reflects 3.5·daylight on its top.
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -46,7 +47,7 @@ struct CameraIntrinsics {
 struct CameraEnv {
   double attenuation = 0.1;      // beam attenuation coefficient c [1/m] (clear 0.05-0.2, turbid 0.5-2)
   double backscatter = 0.0;      // veiling light from turbidity [0..1] (adds 0.6·this to the water)
-  double forward_scatter = 0.003;  // blur per optical depth [rad]: σ = forward_scatter·c·d
+  double forward_scatter = 0.0015;  // blur per optical depth [rad]: σ = forward_scatter·c·d
   double ambient = 0.3;          // daylight level at the camera [0..1] (0 = night)
   int sun_glints = 0;            // bright surface glints that look like the LEDs (paper Fig. 12b)
   double led_intensity = 1.0;    // guiding LEDs and marker backlight [0..1+]

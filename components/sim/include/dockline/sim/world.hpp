@@ -78,6 +78,9 @@ class World {
   double platform_roll() const { return plat_roll_; }
   double platform_pitch() const { return plat_pitch_; }
   double payout() const { return payout_; }
+  double winch_line_speed() const { return winch_speed_; }
+  double line_pull() const;                     // [N] cable tension at the drum
+  double platform_heave_rate() const;           // [m/s] up positive
   bool contact() const { return contact_; }
   double contact_speed() const { return contact_speed_; }
   double max_contact_speed() const { return max_contact_speed_; }
@@ -117,6 +120,7 @@ class World {
   // Winch and component.
   double payout_ = 0, winch_speed_cmd_ = 0, winch_speed_ = 0;
   Eigen::Vector3d comp_p_, comp_v_ = Eigen::Vector3d::Zero();
+  double comp_acc_z_ = 0;
   bool magnet_on_ = true, beacon_on_ = true, latched_ = false;
   bool contact_ = false;
   double contact_speed_ = 0, max_contact_speed_ = 0;
