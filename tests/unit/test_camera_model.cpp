@@ -1,13 +1,14 @@
 // The simulated forward-looking camera: projection (eq. 5), rendering that OpenCV's ArUco
 // and a brightness/HSV detector can work on, turbidity, glints, determinism, calibration.
 #include <catch2/catch.hpp>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <numbers>
 #include <set>
-#include <unistd.h>
 
 #include <opencv2/aruco.hpp>
 #include <opencv2/calib3d.hpp>
@@ -33,11 +34,12 @@ CameraIntrinsics pinhole() {  // Manta G-917 size, no distortion
 CameraScene scene_at(double range, double yaw_deg, double x = 0, double y = 0) {
   CameraScene s;
   Eigen::Matrix3d R;  // columns: comp x, y, z in the camera frame (comp x towards the camera)
-  R << 0, -1, 0,  //
-      0, 0, 1,    //
+  R << 0, -1, 0,      //
+      0, 0, 1,        //
       -1, 0, 0;
   s.T_cam_comp = Eigen::Isometry3d::Identity();
-  s.T_cam_comp.linear() = R * Eigen::AngleAxisd(yaw_deg * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  s.T_cam_comp.linear() =
+      R * Eigen::AngleAxisd(yaw_deg * std::numbers::pi / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   s.T_cam_comp.translation() = Eigen::Vector3d(x, y, range);
   s.up_cam = Eigen::Vector3d(0, -1, 0);
   s.camera_depth = 3.0;
@@ -95,8 +97,8 @@ TEST_CASE("marker corners land where the pinhole model of eq. (5) puts them", "[
   const auto c = cam.marker_corners(scene_at(2.0, 0), 0);
   REQUIRE(c.size() == 4);
   const double o = 1630 * 0.06 / 1.915;  // 51.07 px
-  const cv::Point2d expect[4] = {{1691.5 - o, 1354.5 - o}, {1691.5 + o, 1354.5 - o},
-                                 {1691.5 + o, 1354.5 + o}, {1691.5 - o, 1354.5 + o}};
+  const cv::Point2d expect[4] = {
+      {1691.5 - o, 1354.5 - o}, {1691.5 + o, 1354.5 - o}, {1691.5 + o, 1354.5 + o}, {1691.5 - o, 1354.5 + o}};
   for (int k = 0; k < 4; ++k) {
     CHECK(c[k].x == Approx(expect[k].x).margin(1.0));
     CHECK(c[k].y == Approx(expect[k].y).margin(1.0));
@@ -118,7 +120,8 @@ TEST_CASE("with distortion the projection matches cv::projectPoints", "[camera]"
   const CameraIntrinsics in = CameraIntrinsics::load(kCalibration);
   const CameraModel cam(in, DockGeometry{}, 1);
   // Near the image corner, where the plumb_bob terms matter most.
-  for (const CameraScene& s : {scene_at(2.0, 20, 1.6, 1.2), scene_at(3.0, -35, -2.5, -1.8), scene_at(1.5, 0)}) {
+  for (const CameraScene& s :
+       {scene_at(2.0, 20, 1.6, 1.2), scene_at(3.0, -35, -2.5, -1.8), scene_at(1.5, 0)}) {
     int checked = 0;
     for (int m = 0; m < 4; ++m) {
       const auto px = cam.marker_corners(s, m);
@@ -173,7 +176,8 @@ TEST_CASE("in turbid water at 6 m the markers fade but the LED glow stays the br
   cv::Point2d led;
   REQUIRE(cam.project(s.T_cam_comp * Eigen::Vector3d(0, 0, cam.geometry().led_z), led));
   // Within 300 px (1.1 m at 6 m) of the component, the brightest spot is the LED glow.
-  const cv::Rect near = cv::Rect(int(led.x) - 300, int(led.y) - 300, 600, 600) & cv::Rect(0, 0, img.cols, img.rows);
+  const cv::Rect near =
+      cv::Rect(int(led.x) - 300, int(led.y) - 300, 600, 600) & cv::Rect(0, 0, img.cols, img.rows);
   cv::Mat smooth;
   cv::GaussianBlur(img(near), smooth, cv::Size(0, 0), 8);
   double hi;
@@ -199,7 +203,7 @@ TEST_CASE("the same seed and frame give identical bytes, other frames other nois
     cv::Mat diff;
     cv::absdiff(f1, f2, diff);
     CHECK(cv::countNonZero(diff) > int(f1.total() / 4));  // noise everywhere differs
-    CHECK(cv::mean(diff)[0] < 4);                    // but only noise: the scene is the same
+    CHECK(cv::mean(diff)[0] < 4);                         // but only noise: the scene is the same
   }
 }
 
@@ -266,8 +270,8 @@ TEST_CASE("the calibration file loads", "[camera]") {
 }
 
 TEST_CASE("a calibration file without a key is refused naming the file and the key", "[camera]") {
-  const auto path = std::filesystem::temp_directory_path() /
-                    ("dockline_calib_" + std::to_string(::getpid()) + ".yaml");
+  const auto path =
+      std::filesystem::temp_directory_path() / ("dockline_calib_" + std::to_string(::getpid()) + ".yaml");
   {
     std::ofstream f(path);
     f << "%YAML:1.0\n---\nimage_width: 3384\nimage_height: 2710\ndistortion_model: plumb_bob\n"
@@ -275,6 +279,7 @@ TEST_CASE("a calibration file without a key is refused naming the file and the k
          "   data: [ -0.05, 0., 0., 0., 0. ]\n";
   }
   using Catch::Matchers::Contains;
-  CHECK_THROWS_WITH(CameraIntrinsics::load(path.string()), Contains(path.string()) && Contains("camera_matrix"));
+  CHECK_THROWS_WITH(CameraIntrinsics::load(path.string()),
+                    Contains(path.string()) && Contains("camera_matrix"));
   std::filesystem::remove(path);
 }

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <functional>
 #include <iterator>
+#include <numbers>
 #include <stdexcept>
 #include <utility>
 
@@ -15,11 +16,11 @@
 namespace dockline::sim {
 namespace {
 
-constexpr int kLoFactor = 8;        // background grid: 1/8 of the image resolution
-constexpr double kNear = 0.05;      // [m] objects closer than this are not drawn
-constexpr int kTexBase = 512;       // marker plate texture: 8 cells of 64 px
-constexpr int kNoiseTile = 1024;    // noise tiles [px]
-constexpr int kNoiseBlock = 512;    // frame blocks that each take a random tile window
+constexpr int kLoFactor = 8;      // background grid: 1/8 of the image resolution
+constexpr double kNear = 0.05;    // [m] objects closer than this are not drawn
+constexpr int kTexBase = 512;     // marker plate texture: 8 cells of 64 px
+constexpr int kNoiseTile = 1024;  // noise tiles [px]
+constexpr int kNoiseBlock = 512;  // frame blocks that each take a random tile window
 constexpr int kNoiseTiles = 4;
 
 using Rgb = std::array<float, 3>;  // R, G, B
@@ -31,14 +32,12 @@ Rgb chroma(float r, float g, float b) {
   const float y = luminance({r, g, b});
   return {r / y, g / y, b / y};
 }
-const Rgb kWater = chroma(0.45f, 1.0f, 0.95f);    // coastal blue-green
-const Rgb kSurface = chroma(0.85f, 1.0f, 1.0f);   // sky light through the surface
+const Rgb kWater = chroma(0.45f, 1.0f, 0.95f);   // coastal blue-green
+const Rgb kSurface = chroma(0.85f, 1.0f, 1.0f);  // sky light through the surface
 const Rgb kWhite{1.0f, 1.0f, 1.0f};
-const Rgb kLed = chroma(0.35f, 1.0f, 0.75f);      // guiding LEDs and sun glints (cyan-green)
+const Rgb kLed = chroma(0.35f, 1.0f, 0.75f);  // guiding LEDs and sun glints (cyan-green)
 
-Rgb operator*(const Rgb& c, double k) {
-  return {float(c[0] * k), float(c[1] * k), float(c[2] * k)};
-}
+Rgb operator*(const Rgb& c, double k) { return {float(c[0] * k), float(c[1] * k), float(c[2] * k)}; }
 Rgb operator+(const Rgb& a, const Rgb& b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
 
 // Deterministic, platform-independent random numbers (splitmix64).
@@ -79,8 +78,8 @@ struct Target {
 // Alpha compositing in the ROI r of the frame (colours in DN):
 // out = out·(1 - a) + c0·a + (c1 - c0)·sh, with a = alpha/255 and sh = shade/255 a shade
 // premultiplied by alpha (none: sh = a, the flat colour c1).
-void blend(Target& t, const cv::Rect& r, const cv::Mat& alpha, const cv::Mat* shade,
-           const Rgb& c0, const Rgb& c1) {
+void blend(Target& t, const cv::Rect& r, const cv::Mat& alpha, const cv::Mat* shade, const Rgb& c0,
+           const Rgb& c1) {
   for (int y = 0; y < r.height; ++y) {
     uint8_t* o = t.img.ptr<uint8_t>(r.y + y) + r.x;
     const uint8_t* a = alpha.ptr<uint8_t>(y);
@@ -99,8 +98,8 @@ void blend(Target& t, const cv::Rect& r, const cv::Mat& alpha, const cv::Mat* sh
 }
 
 // Additive light in the ROI r: out += gx[x]·gy[y]·c (a separable glow).
-void add_glow(Target& t, const cv::Rect& r, const std::vector<float>& gx,
-              const std::vector<float>& gy, const Rgb& c) {
+void add_glow(Target& t, const cv::Rect& r, const std::vector<float>& gx, const std::vector<float>& gy,
+              const Rgb& c) {
   for (int y = 0; y < r.height; ++y) {
     uint8_t* o = t.img.ptr<uint8_t>(r.y + y) + r.x;
     float k[2];
@@ -144,12 +143,14 @@ cv::Mat read_matrix(const cv::FileStorage& fs, const std::string& path, const st
   if (!data.isSeq()) bad(path, key + ".data", "expected a list of numbers");
   const int r = int(rows), c = int(cols);
   if (r <= 0 || c <= 0 || int(data.size()) != r * c)
-    bad(path, key, "data has " + std::to_string(data.size()) + " values, rows x cols = " +
-                       std::to_string(r) + " x " + std::to_string(c));
+    bad(path, key,
+        "data has " + std::to_string(data.size()) + " values, rows x cols = " + std::to_string(r) + " x " +
+            std::to_string(c));
   cv::Mat m(r, c, CV_64F);
   for (int i = 0; i < r * c; ++i) {
     const cv::FileNode v = data[i];
-    if (!v.isReal() && !v.isInt()) bad(path, key + ".data", "value " + std::to_string(i) + " is not a number");
+    if (!v.isReal() && !v.isInt())
+      bad(path, key + ".data", "value " + std::to_string(i) + " is not a number");
     m.at<double>(i / c, i % c) = double(v);
   }
   return m;
@@ -269,6 +270,7 @@ CameraModel::CameraModel(const CameraIntrinsics& in, const DockGeometry& geom, u
     }
   }
   for (int s = kTexBase; s >= 16; s /= 2) plate_alpha_.emplace_back(s, s, CV_8UC1, cv::Scalar(255));
+  noise_tiles(CameraEnv{}.noise);  // the usual tiles now, not in the first frame
 }
 
 CameraModel::~CameraModel() = default;
@@ -322,7 +324,8 @@ std::shared_ptr<const CameraModel::NoiseTiles> CameraModel::noise_tiles(double s
 
 void CameraModel::render(const CameraScene& s, uint64_t frame, cv::Mat& out, bool bayer) const {
   const int W = in_.width, H = in_.height;
-  if (bayer && ((W | H) & 1)) throw std::invalid_argument("CameraModel::render: Bayer needs an even image size");
+  if (bayer && ((W | H) & 1))
+    throw std::invalid_argument("CameraModel::render: Bayer needs an even image size");
   const CameraEnv& env = s.env;
   const double c = std::max(0.0, env.attenuation);
   const double ambient = std::max(0.0, env.ambient);
@@ -355,7 +358,8 @@ void CameraModel::render(const CameraScene& s, uint64_t frame, cv::Mat& out, boo
   {
     cv::Mat lo(lo_h_, lo_w_, bayer ? CV_8UC4 : CV_8UC1);
     const float ux = float(up.x()), uy = float(up.y()), uz = float(up.z());
-    const float fdepth = float(depth), fc = float(c), fa = float(ambient), fveil = float(veil), fslope = float(slope);
+    const float fdepth = float(depth), fc = float(c), fa = float(ambient), fveil = float(veil),
+                fslope = float(slope);
     for (int j = 0; j < lo_h_; ++j) {
       const cv::Vec3f* r = lo_rays_.ptr<cv::Vec3f>(j);
       uint8_t* o = lo.ptr<uint8_t>(j);
@@ -421,7 +425,7 @@ void CameraModel::render(const CameraScene& s, uint64_t frame, cv::Mat& out, boo
     std::vector<cv::Point2f> pts;
     for (const Eigen::Vector3d& end : {a, b})
       for (int k = 0; k < 24; ++k) {
-        const double th = k * 2 * M_PI / 24;
+        const double th = k * 2 * std::numbers::pi / 24;
         cv::Point2f q;
         if (!to_px(end + rad * (std::cos(th) * e1 + std::sin(th) * e2), q)) return;
         pts.push_back(q);
@@ -435,7 +439,8 @@ void CameraModel::render(const CameraScene& s, uint64_t frame, cv::Mat& out, boo
     if (r.empty()) return;
     cv::Mat alpha(r.size(), CV_8UC1, cv::Scalar(0));
     std::vector<cv::Point> poly;
-    for (const auto& q : hull) poly.emplace_back(int(std::lround((q.x - r.x) * 16)), int(std::lround((q.y - r.y) * 16)));
+    for (const auto& q : hull)
+      poly.emplace_back(int(std::lround((q.x - r.x) * 16)), int(std::lround((q.y - r.y) * 16)));
     cv::fillConvexPoly(alpha, poly, cv::Scalar(255 * std::clamp(op, 0.0, 1.0)), cv::LINE_AA, 4);
     soften(alpha, sig);
     const Rgb col = seen(L, mid);
@@ -445,8 +450,9 @@ void CameraModel::render(const CameraScene& s, uint64_t frame, cv::Mat& out, boo
   auto draw_glow = [&](const cv::Point2f& q, double A, double sg, const Rgb& col) {
     if (A * gain <= 0.5 || sg <= 0) return;
     const double rad = sg * std::sqrt(2 * std::log(A * gain / 0.5));
-    const cv::Rect r = cv::Rect(int(std::floor(q.x - rad)), int(std::floor(q.y - rad)), int(2 * rad + 2),
-                                int(2 * rad + 2)) & image;
+    const cv::Rect r =
+        cv::Rect(int(std::floor(q.x - rad)), int(std::floor(q.y - rad)), int(2 * rad + 2), int(2 * rad + 2)) &
+        image;
     if (r.empty()) return;
     add_glow(tgt, r, gauss(r.width, r.x, q.x, sg), gauss(r.height, r.y, q.y, sg), col * (A * gain));
   };
@@ -487,14 +493,15 @@ void CameraModel::render(const CameraScene& s, uint64_t frame, cv::Mat& out, boo
   }
 
   // Floaters of the surface platform.
-  const Eigen::Vector3d floater_axis = s.floater_axis_cam.norm() > 1e-9 ? s.floater_axis_cam.normalized() : right;
+  const Eigen::Vector3d floater_axis =
+      s.floater_axis_cam.norm() > 1e-9 ? s.floater_axis_cam.normalized() : right;
   for (const Eigen::Vector3d& f : s.floaters) {
     const Eigen::Vector3d ax = floater_axis;
     items.emplace_back(f.norm(), [&, f, ax] {
       const double su = f.normalized().dot(up);  // looking up sees the shaded underside
       const double L = std::clamp(s.floater_albedo, 0.0, 1.0) * daylight(f) * (0.2 + std::max(0.0, 0.5 - su));
-      draw_cylinder(f - ax * (g.platform_length / 2), f + ax * (g.platform_length / 2), g.floater_diameter / 2,
-                    kWhite * L, 1.0);
+      draw_cylinder(f - ax * (g.platform_length / 2), f + ax * (g.platform_length / 2),
+                    g.floater_diameter / 2, kWhite * L, 1.0);
     });
   }
 
@@ -508,7 +515,8 @@ void CameraModel::render(const CameraScene& s, uint64_t frame, cv::Mat& out, boo
       const double sig = blur_px(b.norm());
       const double ext = R + 3 * sig + 2;
       const cv::Rect r = cv::Rect(int(std::floor(q.x - ext)), int(std::floor(q.y - ext)), int(2 * ext + 2),
-                                  int(2 * ext + 2)) & image;
+                                  int(2 * ext + 2)) &
+                         image;
       if (r.empty()) return;
       cv::Mat alpha(r.size(), CV_8UC1), shade(r.size(), CV_8UC1);
       for (int y = 0; y < r.height; ++y) {
@@ -547,7 +555,8 @@ void CameraModel::render(const CameraScene& s, uint64_t frame, cv::Mat& out, boo
     const double plate_scale = g.plate_size / g.marker_size;
     for (int m = 0; m < 4; ++m) {
       const Eigen::Vector3d n = T.linear() * g.marker_normal(m);
-      const Eigen::Vector3d mc = T * (g.marker_normal(m) * g.marker_standoff + Eigen::Vector3d(0, 0, g.marker_z));
+      const Eigen::Vector3d mc =
+          T * (g.marker_normal(m) * g.marker_standoff + Eigen::Vector3d(0, 0, g.marker_z));
       if (n.dot(mc) >= 0) continue;  // faces away
       std::vector<cv::Point2f> dst(4);
       bool ok = true;
@@ -575,7 +584,8 @@ void CameraModel::render(const CameraScene& s, uint64_t frame, cv::Mat& out, boo
       cv::warpPerspective(marker_tex_[m][lvl], tex, M, r.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, 0);
       soften(alpha, sig);
       soften(tex, sig);
-      const Rgb white = kWhite * (0.75 * led + 0.25 * E), black = kWhite * (0.03 * E + 0.02 * led);
+      // Backlight through the white ABS plus daylight on it; the black print blocks both.
+      const Rgb white = kWhite * (0.6 * led + 0.8 * E), black = kWhite * (0.04 * E + 0.01 * led);
       blend(tgt, r, alpha, &tex, seen(black, mc), seen(white, mc));
     }
   });
@@ -595,7 +605,8 @@ void CameraModel::render(const CameraScene& s, uint64_t frame, cv::Mat& out, boo
     });
   }
 
-  std::stable_sort(items.begin(), items.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+  std::stable_sort(items.begin(), items.end(),
+                   [](const auto& x, const auto& y) { return x.first > y.first; });
   for (auto& it : items) it.second();
 
   // 3. Sensor noise: per 512 px block a random window of one of the precomputed tiles;

@@ -8,15 +8,15 @@
 //
 // Brightness model, in "relative radiance" (1.0 = 255 DN at exposure 10 ms, gain 0 dB):
 //   daylight E = ambient at the camera, exp(-Kd·Δdepth) elsewhere (Kd = 0.25·c + 0.02);
-//   water seen along a ray with up-component s: E·(0.8 + 0.7·s), brighter towards the
-//   surface, plus the surface itself (Snell's window 3·E, outside it 1.2·E) weighted by
+//   water seen along a ray with up-component s: E·(0.8 + 0.7·s/(1 + c/2)), brighter up, the
+//   surface itself (Snell's window 3·E, outside it 1.2·E) weighted by
 //   exp(-c·depth/s), plus the veil 0.6·backscatter;
 //   an object at distance d: L·t + water·(1 - t), t = exp(-c·d)  (contrast falls to the
 //   water colour), blurred by forward scattering of σ = forward_scatter·c·d [rad].
 //   Guiding LEDs light the enclosure at 1.4·led_intensity (saturates: the "LED blob") and
-//   the marker plates at 0.75·led_intensity; their halo of scattered light widens with c·d
-//   and outlives the direct image in turbid water. Sun glints peak at 6·ambient. LEDs and
-//   glints share one cyan-green hue; the white buoy reflects 3.5·daylight on its top.
+//   the marker plates at 0.6·led_intensity + 0.8·daylight; their halo of scattered light
+//   widens with c·d and outlives the direct image in turbid water. Sun glints peak at
+//   6·ambient. LEDs and glints share one cyan-green hue; the buoy's top reflects 3.5·daylight.
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -45,15 +45,15 @@ struct CameraIntrinsics {
 };
 
 struct CameraEnv {
-  double attenuation = 0.1;      // beam attenuation coefficient c [1/m] (clear 0.05-0.2, turbid 0.5-2)
-  double backscatter = 0.0;      // veiling light from turbidity [0..1] (adds 0.6·this to the water)
+  double attenuation = 0.1;         // beam attenuation coefficient c [1/m] (clear 0.05-0.2, turbid 0.5-2)
+  double backscatter = 0.0;         // veiling light from turbidity [0..1] (adds 0.6·this to the water)
   double forward_scatter = 0.0015;  // blur per optical depth [rad]: σ = forward_scatter·c·d
-  double ambient = 0.3;          // daylight level at the camera [0..1] (0 = night)
-  int sun_glints = 0;            // bright surface glints that look like the LEDs (paper Fig. 12b)
-  double led_intensity = 1.0;    // guiding LEDs and marker backlight [0..1+]
-  double noise = 2.0;            // sensor noise sigma at 0 dB gain [DN]
-  double exposure_s = 0.01;      // [s] (image brightness scales with exposure_s / 0.01)
-  double gain_db = 0.0;          // [dB] (scales brightness and noise)
+  double ambient = 0.3;             // daylight level at the camera [0..1] (0 = night)
+  int sun_glints = 0;               // bright surface glints that look like the LEDs (paper Fig. 12b)
+  double led_intensity = 1.0;       // guiding LEDs and marker backlight [0..1+]
+  double noise = 2.0;               // sensor noise sigma at 0 dB gain [DN]
+  double exposure_s = 0.01;         // [s] (image brightness scales with exposure_s / 0.01)
+  double gain_db = 0.0;             // [dB] (scales brightness and noise)
 };
 
 struct CameraScene {
@@ -98,9 +98,9 @@ class CameraModel {
   CameraIntrinsics in_;
   DockGeometry geom_;
   uint64_t seed_;
-  double r2_max_;               // radial distortion held constant beyond this (no fold-back)
-  int lo_w_, lo_h_;             // background grid (1/8 resolution)
-  cv::Mat lo_rays_;             // CV_32FC3 unit rays of the background grid's pixel centres
+  double r2_max_;                       // radial distortion held constant beyond this (no fold-back)
+  int lo_w_, lo_h_;                     // background grid (1/8 resolution)
+  cv::Mat lo_rays_;                     // CV_32FC3 unit rays of the background grid's pixel centres
   std::vector<cv::Mat> marker_tex_[4];  // per marker: plate+pattern mip levels (CV_8UC1)
   std::vector<cv::Mat> plate_alpha_;    // matching all-255 levels (coverage)
   mutable std::mutex noise_mutex_;
