@@ -6,6 +6,7 @@ launch:
   - arg: {name: scenario, default: "$(find dockline)/config/scenarios/default.yaml"}
   - arg: {name: speed, default: "5.0"}
   - arg: {name: vehicle_ns, default: vehicle}
+  - arg: {name: sonar_range, default: "60.0", description: "sonar range setting [m] (the paper used 6-8 m in the pool)"}
   - env: {name: CYCLONEDDS_URI, value: "file://$(find dockline)/config/dds/loopback.xml"}
   - container:
       name: sim
@@ -25,4 +26,4 @@ launch:
       components:
         - type: sonar_driver::SonarDriver
           name: sonar_driver
-          params: {backend: sim, scenario: $(var scenario), range: 60.0, ping_rate: 10.0}
+          params: {backend: sim, scenario: $(var scenario), range: $(var sonar_range), ping_rate: 10.0}

@@ -93,7 +93,8 @@ cv::Mat camera_picture(const topics::m::Image& im) {
 int cmd_snapshot(Args a) {
   auto file = a.option("-o");
   double wait = a.number("--wait", 10, 0.1, 3600);
-  int width = static_cast<int>(a.number("--width", 1000, 200, 8000));
+  // Sonar fans default to 1000 px wide; camera frames keep their size unless --width is given.
+  int width = static_cast<int>(a.number("--width", 0, 0, 8000));
   a.no_more_options();
   if (!file || a.rest().size() != 1) throw Error("usage: dockline snapshot TOPIC -o FILE.png [--width PX] [--wait S]");
   std::string topic = a.rest()[0];
@@ -122,8 +123,10 @@ int cmd_snapshot(Args a) {
   lk.unlock();
   exec.stop();
   if (!got) throw Error("no sample on " + topic + " within " + std::to_string(static_cast<int>(wait)) + " s");
-  cv::Mat pic = sonar ? sonar_fan(*static_cast<const topics::m::SonarImage*>(got.get()), width)
+  cv::Mat pic = sonar ? sonar_fan(*static_cast<const topics::m::SonarImage*>(got.get()), width ? width : 1000)
                       : camera_picture(*static_cast<const topics::m::Image*>(got.get()));
+  if (camera && width && width < pic.cols)
+    cv::resize(pic, pic, {width, pic.rows * width / pic.cols}, 0, 0, cv::INTER_AREA);
   if (!cv::imwrite(*file, pic)) throw Error("cannot write " + *file);
   std::printf("%s: %dx%d from %s\n", file->c_str(), pic.cols, pic.rows, topic.c_str());
   return 0;
