@@ -41,3 +41,5 @@ dockline_test(int_pubsub integration/test_pubsub.cpp)
 dockline_test(int_launch integration/test_launch_run.cpp)
 dockline_test(int_runtime integration/test_runtime.cpp)
 dockline_test(int_sim integration/test_sim.cpp LOCK sim_world)
+# One GigE Vision camera at a time may serve on 127.0.0.1.
+dockline_test(int_sim_camera integration/test_sim_camera.cpp LOCK gige_camera)

@@ -1,6 +1,7 @@
 #include "test_support.hpp"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -113,6 +114,13 @@ std::optional<int> Child::wait_exit(double timeout_s) {
 }
 
 bool Child::running() { return !code_ && !wait_exit(0); }
+
+CameraLock::CameraLock() : fd_(open("/tmp/dockline-fake-camera.lock", O_CREAT | O_RDWR | O_CLOEXEC, 0666)) {
+  if (fd_ < 0 || flock(fd_, LOCK_EX) != 0) throw std::runtime_error("cannot lock /tmp/dockline-fake-camera.lock");
+}
+CameraLock::~CameraLock() {
+  if (fd_ >= 0) close(fd_);  // releases the lock
+}
 
 bool wait_until(const std::function<bool()>& pred, double timeout_s, double poll_s) {
   auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);

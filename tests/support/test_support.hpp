@@ -51,6 +51,19 @@ class Child {
   std::optional<int> code_;
 };
 
+// Held while a test serves or reads a GigE Vision camera on 127.0.0.1: two cameras on one
+// address answer at once and confuse clients. Also guards against test runs outside ctest.
+class CameraLock {
+ public:
+  CameraLock();
+  ~CameraLock();
+  CameraLock(const CameraLock&) = delete;
+  CameraLock& operator=(const CameraLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 // Polls `pred` until true or the timeout; returns its last value.
 bool wait_until(const std::function<bool()>& pred, double timeout_s, double poll_s = 0.02);
 
