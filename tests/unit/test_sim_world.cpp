@@ -208,3 +208,32 @@ TEST_CASE("the winch plant pays out at the commanded speed and moves the compone
   for (int i = 0; i < 100; ++i) w.step(0.01);
   CHECK(w.winch_line_speed() == Approx(-0.5));
 }
+
+TEST_CASE("the magnetometer sees the beacon's dipole at its frequency on top of the earth field", "[sim][world]") {
+  Scenario s = calm();
+  s.vehicle_start = {-1.3, 0, s.component_depth + 0.5};  // sensor 1 m from the beacon, 0.5 m below
+  s.beacon_hz = 10;
+  World w(s);
+  Setpoint hold;
+  hold.value = {-1.3, 0, s.component_depth + 0.5, 0};
+  std::vector<double> bz;
+  for (int i = 0; i < 2000; ++i) {
+    if (i % 50 == 0) w.set_setpoint(hold);
+    w.step(0.001);
+    bz.push_back(w.magnetometer().z());
+  }
+  // Demodulate at 10 Hz: the amplitude of the AC part is the dipole's field, far above the noise.
+  double c = 0, q = 0;
+  for (std::size_t k = 0; k < bz.size(); ++k) {
+    double t = (k + 1) * 0.001;
+    c += bz[k] * std::cos(2 * M_PI * 10 * t);
+    q += bz[k] * std::sin(2 * M_PI * 10 * t);
+  }
+  double amp = 2 * std::hypot(c, q) / bz.size();
+  // Dipole (vertical moment 2 A m^2) at ~1.1 m: of the order of 1e-7 * 2 / 1.1^3 = 1.5e-7 T.
+  CHECK(amp > 5e-8);
+  CHECK(amp < 1e-6);
+  double mean = 0;
+  for (double b : bz) mean += b;
+  CHECK(mean / bz.size() == Approx(3.5e-5).margin(2e-6));  // earth field's vertical component
+}

@@ -37,6 +37,8 @@ const ParamSchema& scenario_schema() {
         .add_double("water.sound_speed", 1500.0, "m/s", "speed of sound").range(1400, 1600)
         .add_double("light.ambient", 0.5, "-", "daylight level (0 = night)").range(0, 1)
         .add_int("light.sun_glints", 0, "", "bright surface reflections near the surface").range(0, 100)
+        .add_double("beacon.frequency", 17.0, "Hz", "EM beacon's AC frequency").range(1, 1000)
+        .add_double("beacon.moment", 2.0, "A m^2", "EM beacon's dipole moment amplitude").range(0.01, 100)
         .add_double("sonar.noise", 1.0, "-", "scale of sonar noise and speckle").range(0, 10)
         .add_int("sonar.stripes", 6, "", "beams with uneven sensitivity (constant-azimuth stripes)").range(0, 64)
         .add_double("sonar.spikes_per_ping", 20.0, "1/ping", "sparse electronic spikes per ping").range(0, 1000)
@@ -99,6 +101,8 @@ Scenario load_scenario(const std::string& path) {
   s.sound_speed = p.get<double>("water.sound_speed");
   s.ambient = p.get<double>("light.ambient");
   s.sun_glints = p.get<int>("light.sun_glints");
+  s.beacon_hz = p.get<double>("beacon.frequency");
+  s.beacon_moment = p.get<double>("beacon.moment");
   s.sonar_noise = p.get<double>("sonar.noise");
   s.sonar_stripes = p.get<int>("sonar.stripes");
   s.sonar_spikes = p.get<double>("sonar.spikes_per_ping");

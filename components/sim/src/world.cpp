@@ -33,7 +33,7 @@ double segment_distance(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1, co
 Eigen::Vector3d VehicleState::v_ned() const { return rot_z(yaw) * v; }
 
 World::World(const Scenario& sc, const DockGeometry& geom, const VehicleParams& vp)
-    : sc_(sc), geom_(geom), vp_(vp), rng_(sc.seed) {
+    : sc_(sc), geom_(geom), vp_(vp), rng_(sc.seed), beacon_hz_(sc.beacon_hz), beacon_moment_(sc.beacon_moment) {
   veh_.p = sc.vehicle_start;
   veh_.yaw = sc.vehicle_yaw;
   payout_ = sc.component_depth;

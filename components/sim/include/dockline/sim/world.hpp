@@ -130,8 +130,8 @@ class World {
   Eigen::Vector3d nav_err_ = Eigen::Vector3d::Zero(), nav_drift_vel_ = Eigen::Vector3d::Zero();
   double yaw_bias_ = 0;
   Eigen::Vector3d mag_bias_;
-  double beacon_hz_ = 17.0;       // [Hz] EM beacon frequency
-  double beacon_moment_ = 2.0;    // [A m^2] dipole moment amplitude
+  double beacon_hz_;        // [Hz] EM beacon frequency (scenario)
+  double beacon_moment_;    // [A m^2] dipole moment amplitude (scenario)
 };
 
 }  // namespace dockline::sim
