@@ -16,10 +16,6 @@ using namespace dockline::testing;
 namespace m = topics::m;
 
 namespace {
-std::vector<std::string> product_plugins() {
-  // The product's plugin folder, next to the test components' one.
-  return {"DOCKLINE_PLUGIN_PATH=" + std::string(DOCKLINE_TEST_PLUGIN_DIR) + "/../dockline"};
-}
 std::string scen(const std::string& n) { return source_dir() + "/config/scenarios/" + n; }
 }  // namespace
 
@@ -27,7 +23,7 @@ TEST_CASE("the simulator runs faster than real time and feeds the sonar driver",
   std::string vns = unique("veh");
   Child l({dockline_bin(), "launch", source_dir() + "/bringup/sim_sensors.launch.yaml", "speed:=10",
            "vehicle_ns:=" + vns, "scenario:=" + scen("default.yaml")},
-          product_plugins());
+          product_plugin_env());
   Executor e("obs", Runtime::get().clock());
   std::mutex mx;
   std::vector<std::pair<int64_t, int64_t>> clock;  // (wall, sim)
@@ -76,7 +72,7 @@ TEST_CASE("the simulator runs faster than real time and feeds the sonar driver",
 TEST_CASE("a ping rate the range does not allow is refused at start", "[sim][sonar]") {
   Child c({dockline_bin(), "run", "sonar_driver::SonarDriver", "-p", "scenario:=" + scen("default.yaml"), "-p",
            "range:=60.0", "-p", "ping_rate:=20.0"},
-          product_plugins());
+          product_plugin_env());
   REQUIRE(c.wait_exit(15) == 3);
   CHECK(c.output().find("ping_rate 20.000000 Hz exceeds 12.500000 Hz") != std::string::npos);
 }
@@ -84,7 +80,7 @@ TEST_CASE("a ping rate the range does not allow is refused at start", "[sim][son
 TEST_CASE("a bad scenario stops the simulator with file:line", "[sim][scenario]") {
   TempDir d;
   auto f = d.write("bad.yaml", "waves:\n  hs: -1\n");
-  Child c({dockline_bin(), "run", "sim::World", "-p", "scenario:=" + f}, product_plugins());
+  Child c({dockline_bin(), "run", "sim::World", "-p", "scenario:=" + f}, product_plugin_env());
   REQUIRE(c.wait_exit(15) == 3);
   CHECK(c.output().find("bad.yaml:2: scenario: waves.hs: value -1.0 is below the minimum 0.0") != std::string::npos);
 }

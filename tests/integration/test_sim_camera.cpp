@@ -16,9 +16,6 @@ using namespace dockline::testing;
 namespace m = topics::m;
 
 namespace {
-std::vector<std::string> product_plugins() {
-  return {"DOCKLINE_PLUGIN_PATH=" + std::string(DOCKLINE_TEST_PLUGIN_DIR) + "/../dockline"};
-}
 
 // Stands in for the simulator: the vehicle 2 m in front of the component, facing it.
 class Truth {
@@ -52,7 +49,7 @@ std::unique_ptr<Child> sim_camera() {
   return std::make_unique<Child>(std::vector<std::string>{dockline_bin(), "run", "sim_camera::SimCamera", "--ns", "sim", "-p",
                 "scenario:=" + source_dir() + "/config/scenarios/default.yaml", "-p",
                 "calibration_file:=" + source_dir() + "/config/calibration/manta_g917.yaml", "-p", "render_rate:=4.0"},
-                                 product_plugins());
+                                 product_plugin_env());
 }
 }  // namespace
 
@@ -65,7 +62,7 @@ TEST_CASE("the camera driver reads full 3384 x 2710 frames from our simulated ca
   std::string ns = unique("cam");
   Child driver({dockline_bin(), "run", "camera_driver::CameraDriver", "--ns", ns, "-p", "camera:=127.0.0.1", "-p",
                 "frame_rate:=4.0", "-p", "calibration_file:=" + source_dir() + "/config/calibration/manta_g917.yaml"},
-               product_plugins());
+               product_plugin_env());
   Executor e("frames", Runtime::get().clock());
   std::mutex mx;
   std::shared_ptr<const m::Image> last;

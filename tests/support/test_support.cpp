@@ -137,6 +137,9 @@ std::string unique(const std::string& base) {
 }
 
 std::string dockline_bin() { return DOCKLINE_BIN; }
+std::vector<std::string> product_plugin_env() {
+  return {"DOCKLINE_PLUGIN_PATH=" + std::string(DOCKLINE_TEST_PLUGIN_DIR) + "/../dockline"};
+}
 std::string source_dir() { return DOCKLINE_SOURCE_DIR; }
 
 }  // namespace dockline::testing

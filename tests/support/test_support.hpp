@@ -71,6 +71,8 @@ bool wait_until(const std::function<bool()>& pred, double timeout_s, double poll
 std::string unique(const std::string& base);
 
 std::string dockline_bin();
+// Environment for a child that must load the product's components (not only the test ones).
+std::vector<std::string> product_plugin_env();
 std::string source_dir();
 
 }  // namespace dockline::testing

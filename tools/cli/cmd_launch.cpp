@@ -172,7 +172,8 @@ int cmd_component(Args a) {
     std::printf("%s  %s\n", i->type.c_str(), i->description.c_str());
     if (!verbose) continue;
     std::printf("  from %s\n", i->library.c_str());
-    for (auto& s : i->schema().specs()) {
+    const ParamSchema schema = i->schema();  // a value: iterating a temporary would dangle
+    for (auto& s : schema.specs()) {
       std::string def = s.default_value ? to_yaml_text(*s.default_value) : "(required)";
       std::string range;
       if (s.min || s.max)

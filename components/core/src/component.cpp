@@ -113,7 +113,7 @@ void Context::publish_heartbeat() {
     m->state = static_cast<uint8_t>(state_.load());
     set_string(m->reason, reason_);
   }
-  const auto& st = exec_->stats();
+  const auto st = exec_->stats();
   m->callbacks = st.callbacks;
   m->callback_time_mean_s = st.callbacks ? st.total_s / static_cast<double>(st.callbacks) : 0.0;
   m->callback_time_max_s = st.max_s;

@@ -76,7 +76,7 @@ int64_t Executor::fire_timers() {
     if (t->cancelled()) continue;
     int64_t t0 = Clock::steady_ns();
     t->cb_();
-    stats_.add(static_cast<double>(Clock::steady_ns() - t0) * 1e-9);
+    add_stats(static_cast<double>(Clock::steady_ns() - t0) * 1e-9);
   }
   return due.empty() ? wait : 0;
 }

@@ -12,6 +12,7 @@
 #include "dockline/core/component.hpp"
 #include "dockline/sim/camera_model.hpp"
 #include "dockline/sim/scene.hpp"
+#include "dockline/sim/truth.hpp"
 #include "dockline/topics.hpp"
 
 namespace dockline::sim_camera {
@@ -91,13 +92,7 @@ class SimCamera : public Component {
       g = truth_;
     }
     if (!g) return;
-    sim::WorldPoses w;
-    w.vehicle_p = {g->vehicle_position[0], g->vehicle_position[1], g->vehicle_position[2]};
-    w.vehicle_rpy = {g->vehicle_rpy[0], g->vehicle_rpy[1], g->vehicle_rpy[2]};
-    w.component_p = {g->dock_position[0], g->dock_position[1], g->dock_position[2]};
-    w.component_yaw = g->platform_yaw;
-    w.platform_p = {g->platform_position[0], g->platform_position[1], g->platform_position[2]};
-    w.platform_rpy = {g->platform_roll, g->platform_pitch, g->platform_yaw};
+    const sim::WorldPoses w = sim::poses_from_truth(*g);
     auto scene = sim::build_camera_scene(sc_, geom_, w, mount_);
     scene.env.led_intensity = ctx_.params().get<double>("led_intensity");
     model_.render(scene, n_++, back_);

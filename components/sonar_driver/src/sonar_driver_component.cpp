@@ -4,6 +4,7 @@
 
 #include "dockline/core/component.hpp"
 #include "dockline/topics.hpp"
+#include "dockline/sim/truth.hpp"
 #include "sim_backend.hpp"
 
 namespace dockline::sonar_driver {
@@ -53,14 +54,7 @@ class SonarDriver : public Component {
       backend_ = std::move(sb);
       // The simulator's truth stands in for the sea: what the sonar would see.
       ctx.subscribe(topics::kGroundTruth, [this](const MsgPtr<m::GroundTruth>& g) {
-        sim::WorldPoses w;
-        w.vehicle_p = {g->vehicle_position[0], g->vehicle_position[1], g->vehicle_position[2]};
-        w.vehicle_rpy = {g->vehicle_rpy[0], g->vehicle_rpy[1], g->vehicle_rpy[2]};
-        w.component_p = {g->dock_position[0], g->dock_position[1], g->dock_position[2]};
-        w.component_yaw = g->platform_yaw;
-        w.platform_p = {g->platform_position[0], g->platform_position[1], g->platform_position[2]};
-        w.platform_rpy = {g->platform_roll, g->platform_pitch, g->platform_yaw};
-        sim_->set_poses(w);
+        sim_->set_poses(sim::poses_from_truth(*g));
       });
     }
     check_rate(p.get<double>("ping_rate"));

@@ -67,8 +67,15 @@ class Executor {
   void stop();              // makes spin() return; joins the thread if started
   void wake();              // re-evaluates timers now (clock updates)
   bool running() const { return running_; }
-  const CallbackStats& stats() const { return stats_; }
-  void add_stats(double s) { stats_.add(s); }
+  // A copy: heartbeats read it from other threads (a driver's I/O thread setting its state).
+  CallbackStats stats() const {
+    std::lock_guard lk(stats_m_);
+    return stats_;
+  }
+  void add_stats(double s) {
+    std::lock_guard lk(stats_m_);
+    stats_.add(s);
+  }
 
  private:
   int64_t fire_timers();   // returns ns until the next wall deadline (or a cap)
@@ -82,6 +89,7 @@ class Executor {
   std::mutex timers_m_;
   std::vector<std::shared_ptr<Timer>> timers_;
   int clock_listener_ = 0;
+  mutable std::mutex stats_m_;
   CallbackStats stats_;
 };
 

@@ -1,0 +1,555 @@
+// The camera driver: thin glue between AravisCamera (hardware) and DDS.
+// Acquisition and reconnection run on one thread of their own (hardware I/O may block
+// for seconds); it publishes directly (publishers are thread-safe). The executor only
+// runs the summary timer and parameter requests.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <span>
+#include <string>
+#include <thread>
+
+#include "aravis_camera.hpp"
+#include "camera_calibration.hpp"
+#include "dockline/core/component.hpp"
+#include "dockline/topics.hpp"
+#include "frame_timing.hpp"
+
+namespace dockline::camera_driver {
+
+using Image = topics::m::Image;
+using CameraInfo = topics::m::CameraInfo;
+
+namespace {
+
+constexpr double kPopTimeout = 0.1;      // [s] wait per buffer: bounds the reaction to stop and changes
+constexpr double kProbeTimeout = 0.3;    // [s] GVCP answer expected within
+constexpr double kLostAfter = 2.0;       // [s] without buffers (free-running) before the camera counts as lost
+constexpr double kSummaryPeriod = 10.0;  // [s]
+
+double steady_s() { return static_cast<double>(Clock::steady_ns()) * 1e-9; }
+
+std::string fixed(double v, int digits) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", digits, v);
+  return b;
+}
+
+}  // namespace
+
+class CameraDriver : public Component {
+ public:
+  static ParamSchema schema() {
+    return ParamSchema()
+        .add_string("camera", std::nullopt,
+                    "GigE Vision address of the camera (IPv4, e.g. 127.0.0.1); a device id "
+                    "only with allow_discovery")
+        .read_only()
+        .add_bool("allow_discovery", false,
+                  "allow a camera id other than an address (Aravis then broadcasts a "
+                  "discovery on every interface)")
+        .read_only()
+        .add_string("pixel_format", "Mono8", "GenICam PixelFormat")
+        .choices({"Mono8", "Mono16", "BayerRG8", "BayerBG8", "BayerGB8", "BayerGR8", "RGB8", "BGR8"})
+        .read_only()
+        .add_int("binning", 1, "-", "horizontal and vertical binning")
+        .range(1, 8)
+        .read_only()
+        .add_int("width", 0, "px", "image width in output (binned) pixels; 0 = as wide as the sensor allows")
+        .range(0, 65535)
+        .read_only()
+        .add_int("height", 0, "px", "image height in output (binned) pixels; 0 = as high as the sensor allows")
+        .range(0, 65535)
+        .read_only()
+        .add_int("offset_x", 0, "px", "left edge of the region in output (binned) pixels")
+        .range(0, 65535)
+        .read_only()
+        .add_int("offset_y", 0, "px", "top edge of the region in output (binned) pixels")
+        .range(0, 65535)
+        .read_only()
+        .add_double("exposure_us", 0.0, "us", "exposure time (ExposureAuto off); 0 = keep the camera's setting")
+        .range(0, 1e8)
+        .add_double("gain_db", 0.0, "dB", "analogue gain (GainAuto off); raw units on cameras with only GainRaw")
+        .range(0, 48)
+        .add_double("frame_rate", 4.0, "Hz", "AcquisitionFrameRate (free-running); 0 = keep the camera's setting")
+        .range(0, 1000)
+        .add_string("trigger_mode", "Off", "TriggerMode of the FrameStart trigger (On: frames only on a trigger)")
+        .choices({"Off", "On"})
+        .read_only()
+        .add_int("packet_size", 0, "B", "GVSP packet size (GevSCPSPacketSize); 0 = negotiate the largest that passes")
+        .range(0, 65535)
+        .read_only()
+        .add_bool("packet_resend", true, "ask the camera to resend lost packets")
+        .read_only()
+        .add_string("socket_buffer", "auto", "stream socket receive buffer: auto (sized for a frame) or fixed")
+        .choices({"auto", "fixed"})
+        .read_only()
+        .add_int("socket_buffer_size", 0, "B", "fixed: the buffer size (required); auto: upper limit (0 = none)")
+        .range(0, 1 << 30)
+        .read_only()
+        .add_int("buffers", 4, "-", "stream buffers in the pool (allocated once, reused)")
+        .range(2, 64)
+        .read_only()
+        .add_string("calibration_file", "",
+                    "OpenCV YAML intrinsics of the full sensor; relative to the current "
+                    "directory; empty = none (CameraInfo with zero intrinsics)")
+        .read_only()
+        .add_string("time_source", "receive",
+                    "stamp: receive (component clock at arrival) or camera (camera "
+                    "timestamp mapped to the component clock)")
+        .choices({"receive", "camera"})
+        .read_only()
+        .add_double("reconnect_min_s", 0.5, "s", "first delay between reconnection attempts")
+        .range(0.05, 60)
+        .read_only()
+        .add_double("reconnect_max_s", 5.0, "s",
+                    "longest delay between reconnection attempts (doubling from the first)")
+        .range(0.1, 600)
+        .read_only()
+        .add_string("frame_id", "camera_optical", "frame_id of images and camera info (x right, y down, z forward)")
+        .read_only();
+  }
+
+  explicit CameraDriver(Context& ctx)
+      : ctx_(ctx), image_pub_(ctx.publisher(topics::kCameraImage)), info_pub_(ctx.publisher(topics::kCameraInfo)) {
+    auto& p = ctx.params();
+    s_.address = p.get<std::string>("camera");
+    s_.allow_discovery = p.get<bool>("allow_discovery");
+    s_.pixel_format = p.get<std::string>("pixel_format");
+    s_.binning = p.get<int>("binning");
+    s_.width = p.get<int>("width");
+    s_.height = p.get<int>("height");
+    s_.offset_x = p.get<int>("offset_x");
+    s_.offset_y = p.get<int>("offset_y");
+    s_.exposure_us = p.get<double>("exposure_us");
+    s_.gain_db = p.get<double>("gain_db");
+    s_.frame_rate = p.get<double>("frame_rate");
+    s_.trigger_mode = p.get<std::string>("trigger_mode");
+    s_.packet_size = p.get<int>("packet_size");
+    s_.packet_resend = p.get<bool>("packet_resend");
+    s_.socket_buffer_auto = p.get<std::string>("socket_buffer") == "auto";
+    s_.socket_buffer_size = p.get<int>("socket_buffer_size");
+    s_.buffers = p.get<int>("buffers");
+    camera_time_ = p.get<std::string>("time_source") == "camera";
+    reconnect_min_ = p.get<double>("reconnect_min_s");
+    reconnect_max_ = p.get<double>("reconnect_max_s");
+    frame_id_ = p.get<std::string>("frame_id");
+
+    if (s_.address.empty()) throw Error("camera: empty (give the camera's IPv4 address)");
+    if (!AravisCamera::is_ipv4(s_.address) && !s_.allow_discovery)
+      throw Error("camera: '" + s_.address + "' is not an IPv4 address; opening a camera by id runs a broadcast " +
+                  "discovery on every interface (set allow_discovery: true to permit it)");
+    if (!s_.socket_buffer_auto && s_.socket_buffer_size <= 0)
+      throw Error("socket_buffer_size: must be > 0 with socket_buffer: fixed");
+    if (reconnect_max_ < reconnect_min_)
+      throw Error("reconnect_max_s (" + fixed(reconnect_max_, 2) + ") is below reconnect_min_s (" +
+                  fixed(reconnect_min_, 2) + ")");
+    if (auto f = p.get<std::string>("calibration_file"); !f.empty()) {
+      try {
+        calib_ = load_calibration(f);
+      } catch (const std::exception& e) {
+        throw Error(std::string("calibration_file: ") + e.what());
+      }
+      ctx.log().info("calibration {} ({}x{}, {})", calib_.file, calib_.width, calib_.height, calib_.distortion_model);
+    }
+
+    // ACTIVE means frames flow: set by the acquisition thread.
+    ctx.defer_activation();
+    // A camera that is there but refuses the configuration stops the start here;
+    // one that is not there yet is waited for.
+    if (std::string why = connect_once(true); !why.empty()) report_waiting(why);
+
+    ctx.on_param_change([this](const std::string& name, const ParamValue& v) { return check_change(name, v); });
+    ctx.on_param_changed([this](const std::string& name) {
+      if (name != "exposure_us" && name != "gain_db" && name != "frame_rate") return;
+      std::lock_guard lk(m_);
+      pending_[name] = ctx_.params().get<double>(name);
+    });
+    summary_ = ctx.executor().add_timer(
+        kSummaryPeriod, [this] { log_summary(); }, true);
+    summary_t_ = steady_s();
+    thread_ = std::thread([this] { run(); });
+  }
+
+  ~CameraDriver() override {
+    {
+      std::lock_guard lk(m_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    if (thread_.joinable()) thread_.join();
+    if (summary_) summary_->cancel();
+  }
+
+ private:
+  // ---- acquisition thread ------------------------------------------------------
+
+  void run() {
+    double backoff = reconnect_min_;
+    while (!stopping()) {
+      if (!cam_) {
+        std::string why = connect_once(false);
+        if (why.empty()) {
+          backoff = reconnect_min_;
+          continue;
+        }
+        report_waiting(why);
+        wait(backoff);
+        backoff = std::min(backoff * 2, reconnect_max_);
+        continue;
+      }
+      apply_pending();
+      if (!cam_) continue;
+      auto f = cam_->next(kPopTimeout);
+      const double now = steady_s();
+      if (f) {
+        last_buffer_ = now;
+        handle(*f);
+        cam_->release();
+      }
+      const bool triggered = cam_->applied().triggered;
+      if (cam_->control_lost()) {
+        lose("its GVCP heartbeat failed (control lost)");
+      } else if (!triggered && now - last_buffer_ > lost_after_) {
+        lose("no frames for " + fixed(now - last_buffer_, 1) + " s");
+      } else {
+        if (!triggered && !degraded_ && now - last_complete_ > lost_after_) {
+          // Buffers come, but none complete: report it; reconnecting would not help.
+          degraded_ = true;
+          streaming_ = false;
+          set_state(NodeState::Error, "camera " + s_.address + ": no complete frame for " +
+                                          fixed(now - last_complete_, 1) + " s (" + last_status_ + ")");
+        }
+        if (now - stats_t_ >= 1.0) poll_stats(now);
+      }
+    }
+    close_all();
+  }
+
+  // One attempt to open, configure and start the camera: "" when it streams, else why not.
+  // At configure time (constructor) a camera that refuses the settings throws.
+  std::string connect_once(bool configure_time) {
+    if (AravisCamera::is_ipv4(s_.address)) {
+      if (auto why = AravisCamera::probe(s_.address, kProbeTimeout)) return "camera " + s_.address + ": " + *why;
+    }
+    zombie_.reset();  // it answers again: releasing the lost camera's handles is quick now
+    try {
+      auto cam = std::make_unique<AravisCamera>(s_);
+      check_calibration(cam->applied());
+      cam->start();
+      connected(std::move(cam));
+      return "";
+    } catch (const ConfigError& e) {
+      if (configure_time) throw Error(e.what());
+      config_error_ = true;
+      return e.what();
+    } catch (const ConnectError& e) {
+      return e.what();
+    }
+  }
+
+  void check_calibration(const AppliedSettings& a) const {
+    if (calib_.empty()) return;
+    if (static_cast<int>(calib_.width) != a.sensor_width || static_cast<int>(calib_.height) != a.sensor_height)
+      throw ConfigError("calibration_file " + calib_.file + " is for " + std::to_string(calib_.width) + "x" +
+                        std::to_string(calib_.height) + " px but the sensor of camera " + s_.address + " is " +
+                        std::to_string(a.sensor_width) + "x" + std::to_string(a.sensor_height) +
+                        " px (binning and ROI apply on top of a full-sensor calibration)");
+  }
+
+  void connected(std::unique_ptr<AravisCamera> cam) {
+    cam_ = std::move(cam);
+    const auto& a = cam_->applied();
+    counter_.reconnected();
+    offset_.reset();
+    streaming_ = false;
+    config_error_ = false;
+    last_why_.clear();
+    last_buffer_ = last_complete_ = stats_t_ = steady_s();
+    degraded_ = false;
+    const double rate = a.frame_rate > 0 ? a.frame_rate : s_.frame_rate;
+    lost_after_ = rate > 0 ? std::max(kLostAfter, 3.0 / rate) : kLostAfter;
+    {
+      std::lock_guard lk(m_);
+      bounds_ = cam_->bounds();
+      have_bounds_ = true;
+    }
+    ctx_.log().info(
+        "camera {} ({}): {} {}x{}+{}+{} binning {}x{}, exposure {} us, {} {}, {} Hz{}, packets {} B, "
+        "{} buffers of {} B",
+        s_.address, a.model, a.pixel_format, a.width, a.height, a.offset_x, a.offset_y, a.binning_x, a.binning_y,
+        fixed(a.exposure_s * 1e6, 0), a.gain_feature.empty() ? "gain" : a.gain_feature, fixed(a.gain, 1),
+        fixed(a.frame_rate, 2), a.triggered ? " (triggered)" : "", a.packet_size, s_.buffers, a.payload);
+    if (a.triggered) set_active("waiting for triggers");
+  }
+
+  // The host sets FINISHED when it stops the component; the thread must not undo that.
+  void set_state(NodeState st, const std::string& reason = "") {
+    if (ctx_.state() != NodeState::Finished) ctx_.set_state(st, reason);
+  }
+
+  void set_active(const std::string& what) {
+    streaming_ = true;
+    degraded_ = false;
+    set_state(NodeState::Active);
+    ctx_.log().info("camera {}: {}", s_.address, what);
+  }
+
+  void report_waiting(const std::string& why) {
+    if (config_error_)
+      set_state(NodeState::Error, why);  // there, but refuses the settings
+    else if (!ever_connected_ && !lost_)
+      set_state(NodeState::Configuring, "waiting for " + why);
+    // after a loss the state stays ERROR with the loss as reason
+    if (why != last_why_) {
+      ctx_.log().warn("{} (retrying every {}-{} s)", why, fixed(reconnect_min_, 1), fixed(reconnect_max_, 1));
+      last_why_ = why;
+    } else {
+      ctx_.log().debug("{}", why);
+    }
+  }
+
+  void lose(const std::string& why) {
+    stats_base_ += cam_->stats();
+    cam_->mark_lost();
+    zombie_ = std::move(cam_);  // released once the camera answers again (or abandoned at the end)
+    lost_ = true;
+    ++losses_;
+    streaming_ = false;
+    set_state(NodeState::Error, "camera " + s_.address + " lost: " + why);
+  }
+
+  void handle(const Frame& f) {
+    if (!f.complete) {
+      last_status_ = f.status;
+      ++incomplete_;  // counted as dropped by the gap it leaves in frame_count
+      ctx_.log().debug("camera {}: frame {} incomplete: {}", s_.address, f.frame_id, f.status);
+      return;
+    }
+    const std::string enc = AravisCamera::encoding(f.pixel_format);
+    if (enc.empty()) {
+      ++incomplete_;
+      ctx_.log().error("camera {}: frame {} has pixel format 0x{:08x}, which has no image encoding", s_.address,
+                       f.frame_id, f.pixel_format);
+      return;
+    }
+    const auto& a = cam_->applied();
+    const int64_t stamp = stamp_of(f);
+    last_complete_ = last_buffer_;
+
+    auto info = make_msg<CameraInfo>();
+    info->header.stamp_ns = stamp;
+    set_string(info->header.frame_id, frame_id_);
+    fill_info(*info, a);
+    info_pub_->publish(std::move(info));  // first: a consumer woken by the image finds its info
+
+    auto img = make_msg<Image>();
+    img->header.stamp_ns = stamp;
+    set_string(img->header.frame_id, frame_id_);
+    img->frame_count = counter_.next(f.frame_id);
+    // Dropped frames: gaps in the camera's count (incomplete, no free buffer, lost on the wire).
+    if (img->frame_count > last_count_ + 1 && last_count_ > 0) {
+      ctx_.count_dropped(img->frame_count - last_count_ - 1);
+      dropped_ += img->frame_count - last_count_ - 1;
+    }
+    last_count_ = img->frame_count;
+    img->width = f.width;
+    img->height = f.height;
+    set_string(img->encoding, enc);
+    img->is_bigendian = false;  // GigE Vision pixel data is little-endian
+    img->step = f.step;
+    std::memcpy(seq_resize(img->data, f.size), f.data, f.size);  // the buffer goes back to the pool
+    img->exposure = a.exposure_s;
+    img->gain = a.gain;
+    img->roi_offset_x = static_cast<uint32_t>(a.offset_x * a.binning_x);
+    img->roi_offset_y = static_cast<uint32_t>(a.offset_y * a.binning_y);
+    img->roi_width = static_cast<uint32_t>(a.width * a.binning_x);
+    img->roi_height = static_cast<uint32_t>(a.height * a.binning_y);
+    img->binning_x = static_cast<uint32_t>(a.binning_x);
+    img->binning_y = static_cast<uint32_t>(a.binning_y);
+    image_pub_->publish(std::move(img));
+    ++frames_;
+    if (!streaming_ || degraded_)
+      set_active("frames flowing (" + enc + " " + std::to_string(f.width) + "x" + std::to_string(f.height) + ")");
+    ever_connected_ = true;
+  }
+
+  // As sensor_msgs/CameraInfo: intrinsics of the full sensor, binning and ROI (in
+  // unbinned sensor pixels) beside them; consumers scale K and P themselves.
+  void fill_info(CameraInfo& m, const AppliedSettings& a) const {
+    m.width = calib_.empty() ? static_cast<uint32_t>(a.sensor_width) : calib_.width;
+    m.height = calib_.empty() ? static_cast<uint32_t>(a.sensor_height) : calib_.height;
+    set_string(m.distortion_model, calib_.distortion_model);
+    seq_assign(m.d, std::span<const double>(calib_.d));
+    std::copy(calib_.k.begin(), calib_.k.end(), m.k);
+    std::copy(calib_.r.begin(), calib_.r.end(), m.r);
+    std::copy(calib_.p.begin(), calib_.p.end(), m.p);
+    m.binning_x = static_cast<uint32_t>(a.binning_x);
+    m.binning_y = static_cast<uint32_t>(a.binning_y);
+    m.roi_offset_x = static_cast<uint32_t>(a.offset_x * a.binning_x);
+    m.roi_offset_y = static_cast<uint32_t>(a.offset_y * a.binning_y);
+    m.roi_width = static_cast<uint32_t>(a.width * a.binning_x);
+    m.roi_height = static_cast<uint32_t>(a.height * a.binning_y);
+    m.exposure = a.exposure_s;
+    m.gain = a.gain;
+  }
+
+  int64_t stamp_of(const Frame& f) {
+    // Arrival: Aravis's completion time on the wall clock, the component clock in SIL.
+    const bool wall = ctx_.clock().source() == ClockSource::Wall;
+    const int64_t arrival = wall && f.system_ns > 0 ? f.system_ns : ctx_.clock().now_ns();
+    if (!camera_time_) return arrival;
+    if (f.camera_ns == 0) {
+      if (!warned_no_camera_time_)
+        ctx_.log().warn("camera {} gives no timestamps: stamping with the arrival time", s_.address);
+      warned_no_camera_time_ = true;
+      return arrival;
+    }
+    return offset_.map(f.camera_ns, arrival);
+  }
+
+  void poll_stats(double now) {
+    const StreamStats s = cam_->stats();
+    StreamStats total = stats_base_;
+    total += s;
+    underruns_ = total.underruns;
+    resent_ = total.resent_packets;
+    resend_requests_ = total.resend_requests;
+    missing_ = total.missing_packets;
+    stats_t_ = now;
+  }
+
+  void apply_pending() {
+    std::map<std::string, double> todo;
+    {
+      std::lock_guard lk(m_);
+      todo.swap(pending_);
+    }
+    for (auto& [name, v] : todo) {
+      try {
+        if (name == "exposure_us") {
+          s_.exposure_us = v;
+          if (v > 0) cam_->set_exposure_us(v);
+        } else if (name == "gain_db") {
+          s_.gain_db = v;
+          cam_->set_gain(v);
+        } else if (name == "frame_rate") {
+          s_.frame_rate = v;
+          if (v > 0) {
+            cam_->set_frame_rate(v);
+            lost_after_ = std::max(kLostAfter, 3.0 / v);
+          }
+        }
+        ctx_.log().info("camera {}: {} = {} applied", s_.address, name, v);
+      } catch (const ConfigError& e) {
+        ctx_.log().error("{}", e.what());
+      } catch (const ConnectError& e) {
+        lose(e.what());
+        return;
+      }
+    }
+  }
+
+  void close_all() {
+    // A camera that does not answer would cost seconds of GVCP timeouts per request:
+    // its handles are abandoned (the process is ending) instead of released.
+    if (!cam_ && !zombie_) return;
+    const bool answers = !AravisCamera::is_ipv4(s_.address) || !AravisCamera::probe(s_.address, kProbeTimeout);
+    for (auto* c : {&cam_, &zombie_}) {
+      if (!*c) continue;
+      if (!answers) (*c)->abandon();
+      c->reset();
+    }
+    if (!answers) ctx_.log().info("camera {} does not answer: its handles were abandoned", s_.address);
+  }
+
+  bool stopping() {
+    std::lock_guard lk(m_);
+    return stop_;
+  }
+  void wait(double s) {
+    std::unique_lock lk(m_);
+    cv_.wait_for(lk, std::chrono::duration<double>(s), [this] { return stop_; });
+  }
+
+  // ---- executor ----------------------------------------------------------------
+
+  std::optional<std::string> check_change(const std::string& name, const ParamValue& v) {
+    const double x = std::holds_alternative<double>(v) ? std::get<double>(v) : 0.0;
+    std::lock_guard lk(m_);
+    if (!have_bounds_) return std::nullopt;  // checked by the camera when it comes
+    auto out = [&](double lo, double hi, const char* unit) -> std::optional<std::string> {
+      if (x >= lo && x <= hi) return std::nullopt;
+      return name + ": " + fixed(x, 3) + " " + unit + " is outside the bounds of camera " + s_.address + " [" +
+             fixed(lo, 3) + ", " + fixed(hi, 3) + "] " + unit;
+    };
+    if (name == "exposure_us" && x > 0) return out(bounds_.exposure_us_min, bounds_.exposure_us_max, "us");
+    if (name == "gain_db") return out(bounds_.gain_min, bounds_.gain_max, "dB");
+    if (name == "frame_rate" && x > 0) return out(bounds_.frame_rate_min, bounds_.frame_rate_max, "Hz");
+    return std::nullopt;
+  }
+
+  void log_summary() {
+    const double now = steady_s();
+    const uint64_t n = frames_;
+    const double fps = static_cast<double>(n - summary_frames_) / std::max(now - summary_t_, 1e-3);
+    summary_frames_ = n;
+    summary_t_ = now;
+    ctx_.log().info(
+        "camera {}: {} frames ({} fps), {} dropped ({} incomplete); stream: {} underruns, packets {} "
+        "missing, {} resend requests, {} resent; {} losses; state {}",
+        s_.address, n, fixed(fps, 2), dropped_.load(), incomplete_.load(), underruns_.load(), missing_.load(),
+        resend_requests_.load(), resent_.load(), losses_.load(), node_state_name(ctx_.state()));
+  }
+
+  Context& ctx_;
+  std::shared_ptr<Publisher<Image>> image_pub_;
+  std::shared_ptr<Publisher<CameraInfo>> info_pub_;
+  CameraSettings s_;  // the acquisition thread's (after construction)
+  CameraCalibration calib_;
+  bool camera_time_ = false;
+  double reconnect_min_ = 0.5, reconnect_max_ = 5.0;
+  std::string frame_id_;
+
+  // Acquisition thread only.
+  std::unique_ptr<AravisCamera> cam_;
+  std::unique_ptr<AravisCamera> zombie_;  // lost, not released yet (it would block on GVCP timeouts)
+  FrameCounter counter_;
+  ClockOffsetFilter offset_;
+  bool streaming_ = false, ever_connected_ = false, lost_ = false, config_error_ = false;
+  bool warned_no_camera_time_ = false;
+  bool degraded_ = false;  // buffers arrive, but only incomplete ones
+  std::string last_why_, last_status_;
+  double last_buffer_ = 0, last_complete_ = 0, stats_t_ = 0, lost_after_ = kLostAfter;
+  StreamStats stats_base_;  // of the connections before this one
+  uint64_t last_count_ = 0;
+
+  // Shared with the executor.
+  std::atomic<uint64_t> frames_{0}, dropped_{0}, incomplete_{0}, underruns_{0}, resent_{0}, resend_requests_{0},
+      missing_{0}, losses_{0};
+  std::mutex m_;
+  std::condition_variable cv_;
+  bool stop_ = false;
+  std::map<std::string, double> pending_;
+  AravisCamera::Bounds bounds_;
+  bool have_bounds_ = false;
+
+  // Executor only.
+  std::shared_ptr<Timer> summary_;
+  uint64_t summary_frames_ = 0;
+  double summary_t_ = 0;
+
+  std::thread thread_;
+};
+
+}  // namespace dockline::camera_driver
+
+DOCKLINE_REGISTER_COMPONENT(dockline::camera_driver::CameraDriver, "camera_driver::CameraDriver",
+                            "GigE Vision camera (Aravis): camera/image and camera/info")
