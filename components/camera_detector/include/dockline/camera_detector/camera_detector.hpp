@@ -1,0 +1,84 @@
+#pragma once
+// Camera detection of the docking component (paper §3.2): the guiding LEDs by
+// HSV thresholds inside an optional region of interest (eq. 6 gives their
+// direction), and the dock's pose from ALL visible ArUco markers at once.
+// Plain types (cv::Mat, Eigen); no DDS.
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "dockline/sim/dock_geometry.hpp"
+
+namespace dockline::camera_detector {
+
+struct Intrinsics {
+  cv::Matx33d K{1, 0, 0, 0, 1, 0, 0, 0, 1};
+  std::vector<double> dist;  // plumb_bob
+};
+
+// eq. (6): direction of a pixel (distortion removed first).
+struct Direction {
+  double azimuth, elevation;  // [rad] atan((u-cx)/fx), atan((v-cy)/fy)
+};
+Direction pixel_direction(const Intrinsics& in, const cv::Point2d& px);
+
+struct LedParams {
+  // HSV (OpenCV: H 0..180). Saturated centres (V >= v_saturated) pass at any hue and saturation.
+  int h_min = 70, h_max = 100, s_min = 50, v_min = 240, v_saturated = 250;
+  int open_px = 1;            // morphological opening radius (removes single hot pixels)
+  int close_px = 3;           // closing radius (joins an LED's halo)
+  double min_area_px = 20;    // [px^2]
+  double max_area_px = 5e5;   // [px^2]
+};
+
+struct LedBlob {
+  cv::Point2d px;             // centroid [px] in full-image coordinates
+  double area = 0;            // [px^2]
+  Direction dir{};
+  double score = 0;           // [-] brightness x compactness
+};
+
+// Detects LED blobs in a BGR (HSV test) or grey (brightness only) image, inside `roi`
+// when given (the FLS-derived region of eq. 14-16). Sorted by score, best first.
+std::vector<LedBlob> detect_leds(const cv::Mat& image, const std::optional<cv::Rect>& roi, const LedParams& p,
+                                 const Intrinsics& in);
+
+struct Marker {
+  int id;
+  std::array<cv::Point2f, 4> corners;  // ArUco order, full-image pixels
+};
+
+struct MarkerParams {
+  int dictionary = 0;         // cv::aruco::DICT_4X4_50
+  bool aruco3 = true;         // OpenCV's faster ArUco3 mode (4.6: useAruco3Detection)
+  bool subpixel = true;       // CORNER_REFINE_SUBPIX
+};
+
+// The one place that talks to OpenCV's aruco module (its API changes in 4.7).
+class MarkerDetector {
+ public:
+  explicit MarkerDetector(const MarkerParams& p);
+  ~MarkerDetector();
+  std::vector<Marker> detect(const cv::Mat& gray, const std::optional<cv::Rect>& roi = {}) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+struct DockPose {
+  bool valid = false;
+  Eigen::Isometry3d T_cam_comp = Eigen::Isometry3d::Identity();  // component frame in the camera frame
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();  // [x y z rx ry rz]
+  double reprojection_error = 0;  // [px] RMS
+  int markers_used = 0;
+};
+
+// The dock's pose from every detected marker of the layout at once (solvePnP on all
+// corners), not one marker at a time. Covariance from the reprojection residual.
+DockPose estimate_dock_pose(const std::vector<Marker>& markers, const sim::DockGeometry& layout, const Intrinsics& in);
+
+}  // namespace dockline::camera_detector
