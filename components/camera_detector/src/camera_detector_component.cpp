@@ -1,0 +1,152 @@
+// camera_detector::CameraDetector: LEDs (inside the FLS-derived ROI) and ArUco
+// markers with the dock's pose, on every camera frame.
+#include <mutex>
+
+#include <opencv2/imgproc.hpp>
+
+#include "dockline/camera_detector/camera_detector.hpp"
+#include "dockline/core/component.hpp"
+#include "dockline/topics.hpp"
+
+namespace dockline::camera_detector {
+
+namespace m = topics::m;
+
+class CameraDetector : public Component {
+ public:
+  static ParamSchema schema() {
+    return ParamSchema()
+        .add_bool("use_roi", true, "search the LEDs only inside fusion/roi (false: the whole frame, for comparison)")
+        .add_double("roi_max_age", 1.0, "s", "an older ROI is not used (the frame is searched whole, or not at all)")
+        .range(0, 60)
+        .add_bool("require_roi", false, "with use_roi: no ROI (or a stale one) means no LED search")
+        .add_int("h_min", 70, "", "LED hue lower bound (OpenCV 0..180)").range(0, 180)
+        .add_int("h_max", 100, "", "LED hue upper bound").range(0, 180)
+        .add_int("s_min", 50, "", "LED saturation lower bound").range(0, 255)
+        .add_int("v_min", 240, "", "LED brightness lower bound").range(0, 255)
+        .add_int("v_saturated", 250, "", "brightness accepted at any hue (saturated centres)").range(0, 255)
+        .add_double("led_min_area", 20.0, "px^2", "smallest LED blob").range(1, 1e7)
+        .add_bool("aruco", true, "detect ArUco markers and the dock's pose")
+        .add_bool("aruco3", true, "OpenCV's faster ArUco3 detection mode")
+        .add_int("dictionary", 0, "", "cv::aruco predefined dictionary (0 = DICT_4X4_50)").range(0, 20).read_only()
+        .add_doubles("marker_ids", std::vector<double>{0, 1, 2, 3}, "", "ids of the four markers (yaw 0, 90, 180, 270 deg)")
+        .read_only()
+        .add_double("marker_size", 0.12, "m", "side of each marker's black pattern").range(0.01, 2).read_only();
+  }
+
+  explicit CameraDetector(Context& ctx)
+      : ctx_(ctx),
+        leds_pub_(ctx.publisher(topics::kLedDetections)),
+        markers_pub_(ctx.publisher(topics::kMarkerDetections)) {
+    auto& p = ctx.params();
+    auto ids = p.get<std::vector<double>>("marker_ids");
+    if (ids.size() != 4) throw Error("marker_ids needs the 4 ids of the dock's markers");
+    for (int i = 0; i < 4; ++i) geom_.marker_ids[i] = static_cast<int>(ids[i]);
+    geom_.marker_size = p.get<double>("marker_size");
+    geom_.aruco_dictionary = p.get<int>("dictionary");
+    MarkerParams mp;
+    mp.dictionary = geom_.aruco_dictionary;
+    mp.aruco3 = p.get<bool>("aruco3");
+    markers_ = std::make_unique<MarkerDetector>(mp);
+    ctx.subscribe(topics::kCameraInfo, [this](const MsgPtr<m::CameraInfo>& ci) {
+      Intrinsics in;
+      in.K = cv::Matx33d(ci->k);
+      for (auto d : seq_view(ci->d)) in.dist.push_back(d);
+      std::lock_guard lk(m_);
+      intr_ = in;
+    });
+    ctx.subscribe(topics::kCameraRoi, [this](const MsgPtr<m::CameraRoi>& r) {
+      std::lock_guard lk(m_);
+      roi_ = r;
+    });
+    ctx.subscribe(topics::kCameraImage, [this](const MsgPtr<m::Image>& im) { on_frame(*im); });
+  }
+
+ private:
+  void on_frame(const m::Image& im) {
+    std::optional<Intrinsics> in;
+    std::shared_ptr<const m::CameraRoi> roi;
+    {
+      std::lock_guard lk(m_);
+      in = intr_;
+      roi = roi_;
+    }
+    if (!in) return;  // intrinsics come with camera/info
+    const std::string enc = im.encoding ? im.encoding : "";
+    if (im.data._length < static_cast<uint64_t>(im.step) * im.height || (enc != "mono8" && enc != "bayer_rggb8")) {
+      ctx_.count_dropped();
+      ctx_.log().warn("frame {} dropped: encoding '{}' or size {} bytes not usable", im.frame_count, enc, im.data._length);
+      return;
+    }
+    cv::Mat raw(static_cast<int>(im.height), static_cast<int>(im.width), CV_8UC1, im.data._buffer, im.step);
+    cv::Mat colour, grey = raw;
+    if (enc == "bayer_rggb8") {
+      cv::cvtColor(raw, colour, cv::COLOR_BayerBG2BGR);
+      cv::cvtColor(colour, grey, cv::COLOR_BGR2GRAY);
+    }
+    auto& p = ctx_.params();
+    // ROI: the FLS-derived window, if fresh.
+    std::optional<cv::Rect> window;
+    bool search = true;
+    if (p.get<bool>("use_roi")) {
+      const double age = roi ? static_cast<double>(im.header.stamp_ns - roi->header.stamp_ns) * 1e-9 : 1e9;
+      if (roi && roi->valid && std::abs(age) <= p.get<double>("roi_max_age"))
+        window = cv::Rect(static_cast<int>(roi->x), static_cast<int>(roi->y), static_cast<int>(roi->width),
+                          static_cast<int>(roi->height));
+      else if (p.get<bool>("require_roi"))
+        search = false;
+    }
+    LedParams lp;
+    lp.h_min = p.get<int>("h_min"), lp.h_max = p.get<int>("h_max"), lp.s_min = p.get<int>("s_min");
+    lp.v_min = p.get<int>("v_min"), lp.v_saturated = p.get<int>("v_saturated");
+    lp.min_area_px = p.get<double>("led_min_area");
+    auto leds = search ? detect_leds(colour.empty() ? grey : colour, window, lp, *in) : std::vector<LedBlob>{};
+    auto out = make_msg<m::LedDetections>();
+    out->header.stamp_ns = im.header.stamp_ns;
+    set_string(out->header.frame_id, get_string(im.header.frame_id));
+    out->frame_count = im.frame_count;
+    out->roi_used = window.has_value();
+    if (window) out->roi_x = window->x, out->roi_y = window->y, out->roi_width = window->width, out->roi_height = window->height;
+    auto* d = seq_resize(out->detections, leds.size());
+    for (std::size_t i = 0; i < leds.size(); ++i)
+      d[i] = {leds[i].px.x, leds[i].px.y, leds[i].area, leds[i].dir.azimuth, leds[i].dir.elevation, leds[i].score};
+    leds_pub_->publish(std::move(out));
+    if (!p.get<bool>("aruco")) return;
+    auto found = markers_->detect(grey);
+    auto pose = estimate_dock_pose(found, geom_, *in);
+    auto mk = make_msg<m::MarkerDetections>();
+    mk->header.stamp_ns = im.header.stamp_ns;
+    set_string(mk->header.frame_id, get_string(im.header.frame_id));
+    mk->frame_count = im.frame_count;
+    auto* md = seq_resize(mk->markers, found.size());
+    for (std::size_t i = 0; i < found.size(); ++i) {
+      md[i].id = found[i].id;
+      for (int k = 0; k < 4; ++k) md[i].corners[2 * k] = found[i].corners[k].x, md[i].corners[2 * k + 1] = found[i].corners[k].y;
+      md[i].reprojection_error = pose.reprojection_error;
+    }
+    mk->pose_valid = pose.valid;
+    if (pose.valid) {
+      Eigen::Quaterniond q(pose.T_cam_comp.linear());
+      for (int k = 0; k < 3; ++k) mk->position[k] = pose.T_cam_comp.translation()[k];
+      mk->orientation[0] = q.x(), mk->orientation[1] = q.y(), mk->orientation[2] = q.z(), mk->orientation[3] = q.w();
+      for (int a = 0; a < 36; ++a) mk->covariance[a] = pose.covariance(a / 6, a % 6);
+      mk->markers_used = static_cast<uint32_t>(pose.markers_used);
+      mk->reprojection_error = pose.reprojection_error;
+    }
+    markers_pub_->publish(std::move(mk));
+  }
+
+  Context& ctx_;
+  std::shared_ptr<Publisher<m::LedDetections>> leds_pub_;
+  std::shared_ptr<Publisher<m::MarkerDetections>> markers_pub_;
+  sim::DockGeometry geom_;
+  std::unique_ptr<MarkerDetector> markers_;
+  std::mutex m_;
+  std::optional<Intrinsics> intr_;
+  std::shared_ptr<const m::CameraRoi> roi_;
+};
+
+}  // namespace dockline::camera_detector
+
+DOCKLINE_REGISTER_COMPONENT(dockline::camera_detector::CameraDetector, "camera_detector::CameraDetector",
+                            "LED blobs (in the FLS ROI) and ArUco dock pose from camera frames")

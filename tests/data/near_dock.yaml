@@ -1,0 +1,12 @@
+# Test scenario: the vehicle 2 m from the docking component (camera 0.95 m ahead of
+# the vehicle's centre), level with it, clear calm water.
+name: near dock (tests)
+seed: 5
+duration: 600
+vehicle:
+  start: {north: -2.95, east: 0.0, depth: 2.5, yaw_deg: 0.0}
+dock: {north: 0.0, east: 0.0, component_depth: 2.5}
+waves: {hs: 0.0}
+current: {north: 0.0, east: 0.0}
+water: {attenuation: 0.1, backscatter: 0.0}
+light: {ambient: 0.5, sun_glints: 0}

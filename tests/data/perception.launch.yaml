@@ -1,0 +1,16 @@
+# SIL sensors plus the camera detector (tests of the perception chain).
+launch:
+  - arg: {name: scenario, default: "$(dirname)/near_dock.yaml"}
+  - arg: {name: speed, default: "2.0"}
+  - arg: {name: camera_fps, default: "8.0"}
+  - arg: {name: vehicle_ns, default: vehicle}
+  - include:
+      file: ../../bringup/sim.launch.yaml
+      args: {scenario: $(var scenario), speed: $(var speed), camera_fps: $(var camera_fps), vehicle_ns: $(var vehicle_ns)}
+  - container:
+      name: perception
+      namespace: $(var vehicle_ns)
+      sim_time: true
+      depends_on: [camera]
+      components:
+        - {type: camera_detector::CameraDetector, name: camera_detector, params: {use_roi: false}}
