@@ -39,6 +39,8 @@ dockline_test(unit_sim unit/test_sim_world.cpp unit/test_fls_model.cpp unit/test
 target_link_libraries(unit_sim PRIVATE dockline_sim)
 dockline_test(unit_camera_detector unit/test_camera_detector.cpp)
 target_link_libraries(unit_camera_detector PRIVATE dockline_camera_detector dockline_sim)
+dockline_test(unit_fusion unit/test_fusion.cpp)
+target_link_libraries(unit_fusion PRIVATE dockline_fusion)
 dockline_test(int_pubsub integration/test_pubsub.cpp)
 dockline_test(int_launch integration/test_launch_run.cpp)
 dockline_test(int_runtime integration/test_runtime.cpp)

@@ -1,0 +1,3 @@
+add_library(dockline_fusion STATIC src/fusion.cpp src/dock_tracker.cpp)
+target_include_directories(dockline_fusion PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(dockline_fusion PUBLIC Eigen3::Eigen)
