@@ -4,6 +4,7 @@
 
 #include <signal.h>
 
+#include <algorithm>
 #include <cmath>
 #include <mutex>
 
@@ -71,4 +72,50 @@ TEST_CASE("ArUco range to the dock from simulated frames matches the ground trut
     CHECK(rt == Approx(2.0).margin(0.3));
     CHECK(std::abs(rm - rt) < 0.05);
   }
+}
+
+TEST_CASE("the sonar tracks the dock at 12 m and fusion's estimate lands near the truth", "[perception][sil]") {
+  CameraLock lock;
+  std::string vns = unique("veh");
+  Child l({dockline_bin(), "launch", source_dir() + "/tests/data/perception.launch.yaml", "vehicle_ns:=" + vns,
+           "scenario:=" + source_dir() + "/tests/data/approach.yaml"},
+          product_plugin_env());
+  Executor e("obs", Runtime::get().clock());
+  std::mutex mx;
+  std::vector<double> sonar_ranges;
+  std::shared_ptr<const m::DockEstimate> est;
+  Subscription<m::SonarDetections> s("/" + vns + "/sonar/detections", topics::kSonarDetections.qos, e,
+                                     [&](const MsgPtr<m::SonarDetections>& d) {
+                                       std::lock_guard lk(mx);
+                                       for (auto& c : seq_view(d->detections))
+                                         if (c.is_tracked) sonar_ranges.push_back(c.range);
+                                     });
+  Subscription<m::DockEstimate> de("/" + vns + "/dock/estimate", topics::kDockEstimate.qos, e,
+                                   [&](const MsgPtr<m::DockEstimate>& x) {
+                                     std::lock_guard lk(mx);
+                                     if (x->valid) est = x;
+                                   });
+  Publisher<m::WorldWaypointReq> hold("/" + vns + "/guidance/world_waypoint_req", topics::kWorldWaypointReq.qos);
+  e.start_thread();
+  bool enough = wait_until([&] {
+    auto w = make_msg<m::WorldWaypointReq>();
+    set_string(w->header.frame_id, "ned");
+    set_string(w->goal.requester, "test");
+    w->goal.priority = 10;
+    w->position[0] = -12.0, w->position[1] = 1.0, w->position[2] = 2.5, w->yaw = 0;
+    hold.publish(std::move(w));
+    std::lock_guard lk(mx);
+    return sonar_ranges.size() >= 20 && est && est->fixes_used >= 20;
+  }, 60, 0.1);
+  e.stop();
+  l.signal(SIGINT);
+  CHECK(l.wait_exit(20) == 0);
+  REQUIRE(enough);
+  std::lock_guard lk(mx);
+  // The sonar sits 0.9 m ahead of the vehicle's centre: about 11 m to the component (loose bounds:
+  // the tracked cluster is the component with its buoy and marker plates).
+  std::sort(sonar_ranges.begin(), sonar_ranges.end());
+  CHECK(sonar_ranges[sonar_ranges.size() / 2] == Approx(11.1).margin(1.5));
+  CHECK(std::hypot(est->position[0], est->position[1]) < 2.0);
+  CHECK(est->position[2] == Approx(2.5).margin(0.5));
 }

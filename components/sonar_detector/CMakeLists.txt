@@ -1,0 +1,6 @@
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+add_library(dockline_sonar_detector STATIC src/fls_detector.cpp)
+target_include_directories(dockline_sonar_detector PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(dockline_sonar_detector SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(dockline_sonar_detector PUBLIC ${OpenCV_LIBS})
+dockline_add_component(sonar_detector SOURCES src/sonar_detector_component.cpp LIBS dockline_sonar_detector)
