@@ -40,6 +40,7 @@ benchmarks (last line: key=value pairs)
                                      Cyclone's ddsperf with the same settings as the reference)
   bench sim [--scenario F] [--duration S] [--sonar-rate HZ] [--camera-rate HZ]
                                      simulated seconds per wall second with sonar and camera rendering
+  bench perception [--seconds S]     detector frame rates on one core (FLS 512x500, 768x2000; camera full res)
 
 environment: ROS_DOMAIN_ID (default 0), CYCLONEDDS_URI (e.g. file://.../config/dds/loopback.xml),
              DOCKLINE_PLUGIN_PATH (extra component folders), DOCKLINE_LOG_LEVEL (info)
