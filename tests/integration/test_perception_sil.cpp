@@ -17,6 +17,18 @@ using namespace dockline;
 using namespace dockline::testing;
 namespace m = topics::m;
 
+namespace {
+// Holds the vehicle at a point, as guidance would (re-sent on every poll).
+void hold_at(Publisher<m::WorldWaypointReq>& pub, double n, double e, double d) {
+  auto w = make_msg<m::WorldWaypointReq>();
+  set_string(w->header.frame_id, "ned");
+  set_string(w->goal.requester, "test");
+  w->goal.priority = 10;
+  w->position[0] = n, w->position[1] = e, w->position[2] = d, w->yaw = 0;
+  pub.publish(std::move(w));
+}
+}  // namespace
+
 TEST_CASE("ArUco range to the dock from simulated frames matches the ground truth within 5 cm at 2 m",
           "[perception][sil]") {
   CameraLock lock;
@@ -53,12 +65,7 @@ TEST_CASE("ArUco range to the dock from simulated frames matches the ground trut
   Publisher<m::WorldWaypointReq> hold("/" + vns + "/guidance/world_waypoint_req", topics::kWorldWaypointReq.qos);
   e.start_thread();
   bool enough = wait_until([&] {
-    auto w = make_msg<m::WorldWaypointReq>();
-    set_string(w->header.frame_id, "ned");
-    set_string(w->goal.requester, "test");
-    w->goal.priority = 10;
-    w->position[0] = -2.95, w->position[1] = 0, w->position[2] = 2.5, w->yaw = 0;
-    hold.publish(std::move(w));
+    hold_at(hold, -2.95, 0.0, 2.5);
     std::lock_guard lk(mx);
     return ranges.size() >= 5;
   }, 60, 0.1);
@@ -98,12 +105,7 @@ TEST_CASE("the sonar tracks the dock at 12 m and fusion's estimate lands near th
   Publisher<m::WorldWaypointReq> hold("/" + vns + "/guidance/world_waypoint_req", topics::kWorldWaypointReq.qos);
   e.start_thread();
   bool enough = wait_until([&] {
-    auto w = make_msg<m::WorldWaypointReq>();
-    set_string(w->header.frame_id, "ned");
-    set_string(w->goal.requester, "test");
-    w->goal.priority = 10;
-    w->position[0] = -12.0, w->position[1] = 1.0, w->position[2] = 2.5, w->yaw = 0;
-    hold.publish(std::move(w));
+    hold_at(hold, -12.0, 1.0, 2.5);
     std::lock_guard lk(mx);
     return sonar_ranges.size() >= 20 && est && est->fixes_used >= 20;
   }, 60, 0.1);
