@@ -8,6 +8,7 @@
 
 #include "dockline/core/component.hpp"
 #include "dockline/fusion/dock_tracker.hpp"
+#include "dockline/fusion/fixes.hpp"
 #include "dockline/fusion/fusion.hpp"
 #include "dockline/topics.hpp"
 
@@ -45,23 +46,10 @@ class FusionComponent : public Component {
         fix_pub_(ctx.publisher(topics::kDockFix)),
         est_pub_(ctx.publisher(topics::kDockEstimate)) {
     auto& p = ctx.params();
-    auto v3 = [&](const char* k) {
-      auto v = p.get<std::vector<double>>(k);
-      if (v.size() != 3) throw Error(std::string(k) + " needs 3 values [x, y, z]");
-      return Eigen::Vector3d(v[0], v[1], v[2]);
-    };
-    // Mounts -> sensor frames in the body; extrinsics sonar -> camera (eq. 7-9, any rotation).
-    const Eigen::Matrix3d R_b_s = Eigen::AngleAxisd(-p.get<double>("sonar_tilt_deg") * kDeg, Eigen::Vector3d::UnitY()).toRotationMatrix();
-    Eigen::Matrix3d opt;  // optical axes in a forward sensor frame: x_c = y, y_c = z, z_c = x
-    opt << 0, 0, 1, 1, 0, 0, 0, 1, 0;
-    const Eigen::Matrix3d R_b_c =
-        Eigen::AngleAxisd(-p.get<double>("camera_tilt_deg") * kDeg, Eigen::Vector3d::UnitY()).toRotationMatrix() * opt;
-    cam_mount_.R_b_c = R_b_c;
-    cam_mount_.t_b_c = v3("camera_mount_xyz");
-    sonar_t_b_ = v3("sonar_mount_xyz");
-    R_b_s_ = R_b_s;
-    ext_.R_s_c = R_b_c.transpose() * R_b_s;
-    ext_.t_s_c = R_b_c.transpose() * (sonar_t_b_ - cam_mount_.t_b_c);
+    for (const char* k : {"sonar_mount_xyz", "camera_mount_xyz"})
+      if (p.get<std::vector<double>>(k).size() != 3) throw Error(std::string(k) + " needs 3 values [x, y, z]");
+    configure();
+    ctx.on_param_changed([this](const std::string&) { configure(); });
     ctx.subscribe(topics::kNavState, [this](const MsgPtr<m::NavState>& n) {
       std::lock_guard lk(m_);
       nav_ = n;
@@ -83,25 +71,55 @@ class FusionComponent : public Component {
  private:
   static NavPose pose_of(const m::NavState& n) { return {n.north, n.east, n.depth, n.roll, n.pitch, n.yaw}; }
 
-  void publish_fix(int64_t stamp, uint8_t source, const Eigen::Vector3d* p_cam, const Eigen::Vector3d& p_ned,
-                   const Eigen::Matrix3d& cov, const NavPose& nav, double r, double az, double el, FixSource fs) {
+  void publish_fix(int64_t stamp, uint8_t source, const Eigen::Vector3d* p_cam, const Fix& fx, const NavPose& nav,
+                   double r, double az, double el) {
     auto f = make_msg<m::DockFix>();
     f->header.stamp_ns = stamp;
     set_string(f->header.frame_id, "ned");
     f->source = source;
-    Eigen::Vector3d body = body_to_ned_rotation(nav).transpose() * (p_ned - Eigen::Vector3d(nav.north, nav.east, nav.depth));
+    Eigen::Vector3d body =
+        body_to_ned_rotation(nav).transpose() * (fx.position - Eigen::Vector3d(nav.north, nav.east, nav.depth));
     for (int i = 0; i < 3; ++i) {
       if (p_cam) f->position_camera[i] = (*p_cam)[i];
       f->position_body[i] = body[i];
-      f->position_ned[i] = p_ned[i];
+      f->position_ned[i] = fx.position[i];
     }
-    for (int i = 0; i < 9; ++i) f->covariance_ned[i] = cov(i / 3, i % 3);
-    f->depth_assumed = fs == FixSource::FlsOnly;
+    for (int i = 0; i < 9; ++i) f->covariance_ned[i] = fx.covariance(i / 3, i % 3);
+    f->depth_assumed = fx.source == FixSource::FlsOnly;
     f->range = r, f->azimuth = az, f->elevation = el;
     fix_pub_->publish(std::move(f));
-    Fix fx{static_cast<double>(stamp) * 1e-9, p_ned, cov, fs};
     std::lock_guard lk(m_);
     tracker_.update(fx);
+  }
+
+  // Runtime-changeable settings of the fix builder (mounts are read-only).
+  void configure() {
+    auto& p = ctx_.params();
+    FixConfig fc = fixes_config_base();
+    fc.dock_depth = p.get<double>("dock_depth");
+    fc.depth_min = p.get<double>("depth_min");
+    fc.depth_max = p.get<double>("depth_max");
+    fc.roi_half_width = p.get<double>("roi_half_width");
+    fc.registration_tol = p.get<double>("registration_tol_deg") * kDeg;
+    fc.noise = {p.get<double>("sigma_range"), p.get<double>("sigma_azimuth_deg") * kDeg, p.get<double>("sigma_pixel"),
+                p.get<double>("sigma_pixel")};
+    auto fb = std::make_unique<FixBuilder>(fc);
+    std::lock_guard lk(m_);
+    fixes_ = std::move(fb);
+  }
+  FixConfig fixes_config_base() const {
+    auto& p = ctx_.params();
+    auto v = [&](const char* k) {
+      auto x = p.get<std::vector<double>>(k);
+      return Eigen::Vector3d(x[0], x[1], x[2]);
+    };
+    FixConfig fc;
+    fc.sonar_t_b = v("sonar_mount_xyz");
+    fc.sonar_tilt = p.get<double>("sonar_tilt_deg") * kDeg;
+    fc.camera_t_b = v("camera_mount_xyz");
+    fc.camera_tilt = p.get<double>("camera_tilt_deg") * kDeg;
+    fc.fls_half_aperture = p.get<double>("fls_half_aperture_deg") * kDeg;
+    return fc;
   }
 
   void on_sonar(const m::SonarDetections& d) {
@@ -120,10 +138,9 @@ class FusionComponent : public Component {
     auto& p = ctx_.params();
     const NavPose pose = pose_of(*nav);
     const SonarReturn s{best->range, best->azimuth};
-    // ROI for the camera detector (eq. 14-16).
-    if (K) {
-      Roi roi = compute_roi(s.range, s.azimuth, nav->depth, p.get<double>("depth_min"), p.get<double>("depth_max"),
-                            p.get<double>("roi_half_width"), p.get<double>("fls_half_aperture_deg") * kDeg, *K, ext_, w, h);
+    const double t = static_cast<double>(d.header.stamp_ns) * 1e-9;
+    if (K) {  // the camera detector's window (eq. 14-16)
+      Roi roi = fixes_->roi(s, nav->depth, *K, w, h);
       auto r = make_msg<m::CameraRoi>();
       r->header.stamp_ns = d.header.stamp_ns;
       set_string(r->header.frame_id, "camera_optical");
@@ -136,35 +153,20 @@ class FusionComponent : public Component {
       r->min_elevation = std::atan2(roi.y_c_min, roi.z_c), r->max_elevation = std::atan2(roi.y_c_max, roi.z_c);
       roi_pub_->publish(std::move(r));
     }
-    // FLS-FLC (eq. 12-13, general mount) when a fresh LED blob registers with the sonar return.
+    // FLS-FLC when a fresh LED blob registers with the sonar return; else FLS only.
     if (K && leds && !seq_view(leds->detections).empty() &&
         std::abs(static_cast<double>(d.header.stamp_ns - leds->header.stamp_ns)) * 1e-9 <= p.get<double>("led_max_age")) {
       const auto& led = seq_view(leds->detections)[0];
-      if (auto pc = fuse_general(s, led.u, led.v, *K, ext_)) {
-        if (registered(sonar_azimuth_of(*pc, ext_), s.azimuth, p.get<double>("registration_tol_deg") * kDeg)) {
-          SensorNoise n{p.get<double>("sigma_range"), p.get<double>("sigma_azimuth_deg") * kDeg,
-                        p.get<double>("sigma_pixel"), p.get<double>("sigma_pixel")};
-          auto cov_c = fused_covariance(s, led.u, led.v, *K, ext_, n, FusionMethod::General);
-          Eigen::Vector3d ned = camera_to_ned(*pc, cam_mount_, pose);
-          Eigen::Matrix3d cov = cov_c ? camera_cov_to_ned(*cov_c, cam_mount_, pose) : Eigen::Matrix3d::Identity() * 0.01;
-          publish_fix(d.header.stamp_ns, dockline_msgs_msg_dds__DockFix__SOURCE_FLS_FLC, &*pc, ned, cov, pose, s.range,
-                      s.azimuth, led.elevation, FixSource::FlsFlc);
-          return;
-        }
+      Eigen::Vector3d pc;
+      if (auto f = fixes_->fls_flc(s, led.u, led.v, *K, pose, t, &pc)) {
+        publish_fix(d.header.stamp_ns, dockline_msgs_msg_dds__DockFix__SOURCE_FLS_FLC, &pc, *f, pose, s.range, s.azimuth,
+                    led.elevation);
+        return;
       }
     }
-    // FLS only: range and azimuth, the component's depth assumed (large vertical variance).
-    const Eigen::Vector3d sonar_ned = body_to_ned(sonar_t_b_, pose);
-    const double dz = p.get<double>("dock_depth") - sonar_ned.z();
-    const double horiz = std::sqrt(std::max(0.0, s.range * s.range - dz * dz));
-    const double bearing = pose.yaw + s.azimuth;
-    Eigen::Vector3d ned(sonar_ned.x() + horiz * std::cos(bearing), sonar_ned.y() + horiz * std::sin(bearing),
-                        p.get<double>("dock_depth"));
-    const double sr = p.get<double>("sigma_range"), sa = p.get<double>("sigma_azimuth_deg") * kDeg * horiz;
-    Eigen::Matrix3d Rh = Eigen::AngleAxisd(bearing, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    Eigen::Matrix3d cov = Rh * Eigen::Vector3d(sr * sr, sa * sa, 4.0).asDiagonal() * Rh.transpose();
-    publish_fix(d.header.stamp_ns, dockline_msgs_msg_dds__DockFix__SOURCE_FLS_ONLY, nullptr, ned, cov, pose, s.range,
-                s.azimuth, std::atan2(dz, horiz), FixSource::FlsOnly);
+    Fix f = fixes_->fls_only(s, pose, t);
+    publish_fix(d.header.stamp_ns, dockline_msgs_msg_dds__DockFix__SOURCE_FLS_ONLY, nullptr, f, pose, s.range, s.azimuth,
+                std::atan2(f.position.z() - body_to_ned(fixes_config_base().sonar_t_b, pose).z(), s.range));
   }
 
   void on_markers(const m::MarkerDetections& md) {
@@ -180,10 +182,9 @@ class FusionComponent : public Component {
     Eigen::Matrix3d cov_c;
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b) cov_c(a, b) = md.covariance[a * 6 + b];
-    cov_c += Eigen::Matrix3d::Identity() * 1e-4;  // 1 cm floor: marker layout and calibration errors
-    publish_fix(md.header.stamp_ns, dockline_msgs_msg_dds__DockFix__SOURCE_ARUCO, &pc, camera_to_ned(pc, cam_mount_, pose),
-                camera_cov_to_ned(cov_c, cam_mount_, pose), pose, pc.norm(), std::atan2(pc.x(), pc.z()),
-                std::atan2(pc.y(), pc.z()), FixSource::Aruco);
+    Fix f = fixes_->aruco(pc, cov_c, pose, static_cast<double>(md.header.stamp_ns) * 1e-9);
+    publish_fix(md.header.stamp_ns, dockline_msgs_msg_dds__DockFix__SOURCE_ARUCO, &pc, f, pose, pc.norm(),
+                std::atan2(pc.x(), pc.z()), std::atan2(pc.y(), pc.z()));
   }
 
   void publish_estimate() {
@@ -214,10 +215,7 @@ class FusionComponent : public Component {
   std::shared_ptr<Publisher<m::CameraRoi>> roi_pub_;
   std::shared_ptr<Publisher<m::DockFix>> fix_pub_;
   std::shared_ptr<Publisher<m::DockEstimate>> est_pub_;
-  Extrinsics ext_;
-  Mount cam_mount_;
-  Eigen::Vector3d sonar_t_b_;
-  Eigen::Matrix3d R_b_s_;
+  std::unique_ptr<FixBuilder> fixes_;
   std::mutex m_;
   std::shared_ptr<const m::NavState> nav_;
   std::shared_ptr<const m::LedDetections> leds_;
