@@ -7,10 +7,11 @@ add_executable(dockline
   cli/cmd_snapshot.cpp
   cli/bench_sim.cpp
   cli/bench_perception.cpp
+  cli/eval_perception.cpp
   cli/cmd_scenario.cpp
 )
 target_compile_definitions(dockline PRIVATE DOCKLINE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 target_include_directories(dockline SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(dockline PRIVATE dockline_bringup dockline_core dockline_sim dockline_sonar_detector dockline_camera_detector ${OpenCV_LIBS})
+target_link_libraries(dockline PRIVATE dockline_bringup dockline_core dockline_sim dockline_sonar_detector dockline_camera_detector dockline_fusion ${OpenCV_LIBS})
 add_dependencies(dockline dockline_plugins)

@@ -230,6 +230,7 @@ TEST_CASE("tracker floors the depth variance of FLS-only fixes", "[fusion]") {
 TEST_CASE("tracker rejects a stale fix and an outlier, and resets after repeated rejections", "[fusion]") {
   DockTrackerConfig cfg;
   cfg.max_consecutive_rejections = 3;
+  cfg.reset_quiet_s = 0.3;  // the 4th rejection comes 0.4 s after the last accepted fix
   DockTracker tr(cfg);
   const Eigen::Matrix3d R = Eigen::Matrix3d::Identity() * 0.01;
   tr.update({0.0, {0, 0, 4}, R, FixSource::FlsFlc});
@@ -245,6 +246,20 @@ TEST_CASE("tracker rejects a stale fix and an outlier, and resets after repeated
   CHECK(e.fixes_rejected == 4);
   CHECK((e.position - Eigen::Vector3d(3, 0, 4)).norm() == 0.0);
   CHECK(e.last_source == FixSource::Em);
+}
+
+TEST_CASE("a persistent distractor does not take over a track while good fixes keep coming", "[fusion]") {
+  DockTrackerConfig cfg;  // 5 rejections and 5 s without an accepted fix before a reset
+  DockTracker tr(cfg);
+  const Eigen::Matrix3d R = Eigen::Matrix3d::Identity() * 0.01;
+  for (int i = 0; i < 40; ++i) {
+    double t = 0.1 * i;
+    // The sonar latches on to a float 25 m away on most pings; the dock is seen every 5th.
+    if (i % 5 == 0) CHECK(tr.update({t, {0, 0, 2.5}, R, FixSource::FlsOnly}));
+    else tr.update({t + 0.01, {20, -15, 2.5}, R, FixSource::FlsOnly});
+  }
+  CHECK(tr.estimate().resets == 0);
+  CHECK(tr.estimate().position.head<2>().norm() < 0.1);
 }
 
 TEST_CASE("tracker is consistent on a heaving component with outliers", "[fusion]") {

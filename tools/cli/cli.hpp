@@ -33,5 +33,6 @@ int cmd_param(Args a);
 int cmd_bench(Args a);
 int cmd_snapshot(Args a);
 int cmd_scenario(Args a);
+int cmd_eval(Args a);
 
 }  // namespace dockline::cli

@@ -34,6 +34,10 @@ simulation
   scenario keys                      every scenario key with type, unit, default, range
   scenario check FILE                validate a scenario file (file:line: key: what is wrong)
 
+evaluation (last line: key=value pairs)
+  eval perception [--scenario F] [--seed N] [--start M] [--speed MPS]
+                                     detectors and fusion on a scripted straight approach vs ground truth
+
 benchmarks (last line: key=value pairs)
   bench transport --size BYTES --rate HZ --duration S [--mode inter|intra] [--ddsperf]
                                      (rate 0: as fast as the transport takes; --ddsperf: run
@@ -110,6 +114,7 @@ int main(int argc, char** argv) {
     else if (cmd == "bench") rc = cmd_bench(Args(a));
     else if (cmd == "snapshot") rc = cmd_snapshot(Args(a));
     else if (cmd == "scenario") rc = cmd_scenario(Args(a));
+    else if (cmd == "eval") rc = cmd_eval(Args(a));
     else {
       std::fprintf(stderr, "dockline: unknown command '%s'\n\n%s", cmd.c_str(), kUsage);
       return 2;

@@ -15,6 +15,7 @@ void DockTracker::reset() {
 void DockTracker::initialise(const Fix& fix, const Eigen::Matrix3d& R) {
   x_.setZero();
   x_.head<3>() = fix.position;
+  last_accept_t_ = fix.t;
   P_.setZero();
   P_.topLeftCorner<3, 3>() = R;
   P_.bottomRightCorner<3, 3>() =
@@ -66,7 +67,9 @@ bool DockTracker::update(const Fix& fix) {
   last_nis_ = y.dot(S_ldlt.solve(y));
   if (!(last_nis_ <= cfg_.gate_chi2)) {
     ++rejected_;
-    if (++consecutive_rejections_ > cfg_.max_consecutive_rejections) {
+    // Start again only after a burst of rejections AND a quiet spell without any accepted fix:
+    // a persistent distractor (a float the sonar latched on to) must not take over a good track.
+    if (++consecutive_rejections_ > cfg_.max_consecutive_rejections && fix.t - last_accept_t_ >= cfg_.reset_quiet_s) {
       // The target moved or the track was wrong: start again from this fix.
       ++resets_;
       --rejected_;  // counted above; it is used after all
@@ -76,6 +79,7 @@ bool DockTracker::update(const Fix& fix) {
     return false;
   }
   consecutive_rejections_ = 0;
+  last_accept_t_ = fix.t;
   // K = P H^T S^-1 with H = [I 0]
   const Eigen::Matrix<double, 6, 3> PHt = P_.leftCols<3>();
   const Eigen::Matrix<double, 6, 3> K = S_ldlt.solve(PHt.transpose()).transpose();

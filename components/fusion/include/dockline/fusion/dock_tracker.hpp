@@ -23,7 +23,8 @@ struct DockTrackerConfig {
   double accel_psd_vertical{0.2};     // down: larger, the component heaves with the platform
   double initial_velocity_sigma{0.5};  // m/s
   double gate_chi2{11.34};             // Mahalanobis^2 threshold, 3 DoF 99%
-  int max_consecutive_rejections{5};   // then re-initialise from the next rejected fix
+  int max_consecutive_rejections{5};   // then re-initialise from the next rejected fix...
+  double reset_quiet_s{5.0};           // ...if no fix was accepted for this long [s]
   double fls_only_vertical_sigma{2.0};  // m; floor on the depth sigma of FLS_ONLY fixes
   double max_age{5.0};                  // s without an accepted fix before invalid
 };
@@ -65,6 +66,7 @@ class DockTracker {
   Vec6 x_{Vec6::Zero()};
   Mat6 P_{Mat6::Identity()};
   double t_{0.0};
+  double last_accept_t_{0.0};  // [s] time of the last accepted (or initialising) fix
   double t_last_fix_{0.0};
   bool initialised_{false};
   int consecutive_rejections_{0};
