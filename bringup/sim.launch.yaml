@@ -31,6 +31,9 @@ launch:
       namespace: $(var vehicle_ns)
       sim_time: true
       respawn: true
+      # Aravis needs up to ~10 s to give up on a camera that vanished mid-stream
+      # (the simulated camera stops at the same moment).
+      shutdown_timeout: 15
       depends_on: [{process: sim_camera, ready: active, timeout: 30}]
       components:
         - type: camera_driver::CameraDriver
