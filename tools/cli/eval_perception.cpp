@@ -54,20 +54,12 @@ int eval_perception(Args& a) {
   sc.vehicle_yaw = std::atan2(-dir.y(), -dir.x());
   sim::World world(sc);
   sim::DockGeometry geom;
-  sim::FlsModel fls([&] {
-    sim::FlsConfig c;
-    c.noise *= sc.sonar_noise;
-    c.speckle = std::min(1.0, c.speckle * std::max(0.5, sc.sonar_noise));
-    c.stripe_count = sc.sonar_stripes;
-    c.spikes_per_ping = sc.sonar_spikes;
-    c.dvl_burst_probability = sc.dvl_interference;
-    c.sound_speed = sc.sound_speed;
-    c.seed = sc.seed * 7919 + 17;
-    return c;
-  }());
+  sim::FlsConfig fc0;
+  fc0.seed = sim::sonar_seed(sc);
+  sim::FlsModel fls(sim::fls_config_for(sc, fc0));
   sim::FlsSceneBuilder builder(sc, geom);
   auto intr = sim::CameraIntrinsics::load(calib);
-  sim::CameraModel cam(intr, geom, sc.seed * 104729 + 3);
+  sim::CameraModel cam(intr, geom, sim::camera_seed(sc));
   sim::Mount sonar_mount{{0.9, 0, 0.05}, 5 * M_PI / 180}, cam_mount{{0.95, 0, 0.10}, 0};
   sonar_detector::FlsDetector det({});
   camera_detector::MarkerDetector markers({});

@@ -67,6 +67,20 @@ void box(std::vector<Scatterer>& v, const Eigen::Vector3d& c, const Eigen::Vecto
 
 }  // namespace
 
+FlsConfig fls_config_for(const Scenario& sc, FlsConfig c) {
+  c.sound_speed = sc.sound_speed;
+  // The scenario sets how hard the sea is for the sonar (paper Table 3, Fig. 22).
+  c.noise *= sc.sonar_noise;
+  c.speckle = std::min(1.0, c.speckle * std::max(0.5, sc.sonar_noise));
+  c.stripe_count = sc.sonar_stripes;
+  c.spikes_per_ping = sc.sonar_spikes;
+  c.dvl_burst_probability = sc.dvl_interference;
+  return c;
+}
+
+uint64_t sonar_seed(const Scenario& sc) { return sc.seed * 7919 + 17; }
+uint64_t camera_seed(const Scenario& sc) { return sc.seed * 104729 + 3; }
+
 Eigen::Isometry3d body_to_world(const Eigen::Vector3d& p, const Eigen::Vector3d& rpy) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = rpy_matrix(rpy);

@@ -82,7 +82,7 @@ class SimCamera : public Component {
  private:
   static uint64_t seed(Context& ctx) {
     auto s = static_cast<uint64_t>(ctx.params().get<int64_t>("seed"));
-    return s ? s : sim::load_scenario(ctx.params().get<std::string>("scenario")).seed * 104729 + 3;
+    return s ? s : sim::camera_seed(sim::load_scenario(ctx.params().get<std::string>("scenario")));
   }
 
   void render() {

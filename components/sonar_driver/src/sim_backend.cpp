@@ -11,13 +11,7 @@ sim::FlsConfig SimBackend::config(const SonarSettings& s, const sim::Scenario& s
   c.gain_db = s.gain_db;
   c.fov_h = s.fov_h;
   c.fov_v = s.fov_v;
-  c.sound_speed = sc.sound_speed;
-  // The scenario sets how hard the sea is for the sonar (paper Table 3, Fig. 22).
-  c.noise *= sc.sonar_noise;
-  c.speckle = std::min(1.0, c.speckle * std::max(0.5, sc.sonar_noise));
-  c.stripe_count = sc.sonar_stripes;
-  c.spikes_per_ping = sc.sonar_spikes;
-  c.dvl_burst_probability = sc.dvl_interference;
+  c = sim::fls_config_for(sc, c);
   c.seed = seed;
   return c;
 }

@@ -49,7 +49,7 @@ class SonarDriver : public Component {
       if (xyz.size() != 3) throw Error("mount_xyz needs 3 values [x, y, z]");
       sim::Mount mount{{xyz[0], xyz[1], xyz[2]}, p.get<double>("mount_tilt_deg") * M_PI / 180.0};
       auto seed = static_cast<uint64_t>(p.get<int64_t>("seed"));
-      auto sb = std::make_unique<SimBackend>(s_, sc, mount, seed ? seed : sc.seed * 7919 + 17);
+      auto sb = std::make_unique<SimBackend>(s_, sc, mount, seed ? seed : sim::sonar_seed(sc));
       sim_ = sb.get();
       backend_ = std::move(sb);
       // The simulator's truth stands in for the sea: what the sonar would see.

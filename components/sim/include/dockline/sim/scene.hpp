@@ -30,6 +30,14 @@ struct Mount {
   double tilt_down = 0.0;                  // [rad] pitch of the sensor below the body x axis
 };
 
+// The sonar model's settings for a scenario's sea (noise, stripes, spikes, DVL, sound
+// speed) on top of the sonar's own settings in `c`.
+FlsConfig fls_config_for(const Scenario& sc, FlsConfig c);
+// Noise seeds of the simulated sensors, derived from the scenario's seed so every
+// consumer of one scenario (drivers, evaluation) renders the same sea.
+uint64_t sonar_seed(const Scenario& sc);
+uint64_t camera_seed(const Scenario& sc);
+
 Eigen::Isometry3d body_to_world(const Eigen::Vector3d& p, const Eigen::Vector3d& rpy);
 Eigen::Isometry3d sensor_to_world(const WorldPoses& w, const Mount& m);
 
