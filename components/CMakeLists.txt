@@ -1,8 +1,9 @@
-add_subdirectory(core)
-add_subdirectory(sim)
-add_subdirectory(sonar_driver)
-add_subdirectory(sim_camera)
-add_subdirectory(camera_driver)
-add_subdirectory(camera_detector)
-add_subdirectory(fusion)
-add_subdirectory(sonar_detector)
+# DOCKLINE_SKIP_COMPONENTS: folders to leave out of this build (a developer's partial
+# build while a component is being written); empty for every real build.
+set(DOCKLINE_SKIP_COMPONENTS "" CACHE STRING "component folders to leave out")
+foreach(dir core sim sonar_driver sim_camera camera_driver camera_detector fusion sonar_detector
+            em_locator winch_controller recorder introspection guidance)
+  if(NOT dir IN_LIST DOCKLINE_SKIP_COMPONENTS)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

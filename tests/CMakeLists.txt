@@ -18,6 +18,13 @@ set(_domain 10)
 # /clock, the GigE Vision camera address 127.0.0.1).
 function(dockline_test name)
   cmake_parse_arguments(ARG "" "LOCK" "" ${ARGN})
+  if(DOCKLINE_SKIP_COMPONENTS)  # a partial developer build: leave out tests being written
+    foreach(src ${ARG_UNPARSED_ARGUMENTS})
+      if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src})
+        return()
+      endif()
+    endforeach()
+  endif()
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE dockline_test_main)
   add_dependencies(${name} dockline test_components)
@@ -53,3 +60,35 @@ dockline_test(int_camera_driver integration/test_camera_driver.cpp LOCK gige_cam
 target_link_libraries(int_camera_driver PRIVATE dockline_camera_driver_lib)
 dockline_test(int_perception_sil integration/test_perception_sil.cpp LOCK gige_camera)
 dockline_test(int_eval integration/test_eval.cpp)
+
+# Newer components: one block each, edited only by that component's author.
+# --- em_locator ---
+dockline_test(unit_em_locator unit/test_em_locator.cpp)
+target_link_libraries(unit_em_locator PRIVATE dockline_em_locator dockline_sim)
+# --- winch_controller ---
+dockline_test(unit_winch unit/test_winch_controller.cpp)
+target_link_libraries(unit_winch PRIVATE dockline_winch_controller dockline_sim)
+dockline_test(int_winch_sil integration/test_winch_sil.cpp)
+# --- recorder ---
+dockline_test(unit_mcap unit/test_mcap.cpp)
+target_link_libraries(unit_mcap PRIVATE dockline_recorder)
+dockline_test(int_record integration/test_record.cpp)
+target_link_libraries(int_record PRIVATE dockline_recorder)
+# The npm MCAP tools (@mcap/core, @foxglove/omgidl-serialization) read a recording of
+# real DDS traffic; without tests/npm/node_modules (tools/setup_npm.sh) it reports SKIP.
+math(EXPR _npm_domain "${_domain} + 1")
+set(_domain ${_npm_domain})
+add_test(NAME int_record_npm
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/npm/run_check.sh $<TARGET_FILE:int_record> ${CMAKE_CURRENT_BINARY_DIR}/npm-check)
+set_tests_properties(int_record_npm PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT "ROS_DOMAIN_ID=${_npm_domain}")
+# --- introspection ---
+add_subdirectory(foreign)
+dockline_test(unit_dynamic_cdr unit/test_dynamic_cdr.cpp)
+# foreign_types: the TypeObjects idlc generated, read back without DDS traffic
+target_link_libraries(unit_dynamic_cdr PRIVATE dockline_introspection foreign_types)
+dockline_test(int_type_echo integration/test_type_echo.cpp)
+add_dependencies(int_type_echo foreign_talker)
+target_compile_definitions(int_type_echo PRIVATE FOREIGN_TALKER="$<TARGET_FILE:foreign_talker>")
+# --- guidance / mission ---
+dockline_test(unit_guidance unit/test_guidance.cpp)
+target_link_libraries(unit_guidance PRIVATE dockline_guidance)

@@ -8,7 +8,11 @@ PACKAGES=(
   cyclonedds-dev cyclonedds-tools
   libopencv-dev libopencv-contrib-dev libeigen3-dev libyaml-cpp-dev libspdlog-dev catch2
   libaravis-dev aravis-tools libusb-1.0-0-dev
+  libzstd-dev liblz4-dev
 )
+# Node.js runs the MCAP checks with Foxglove's reference reader (tests/npm); any
+# installed node/npm will do (Debian's or another vendor's), else Debian's.
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then PACKAGES+=(nodejs npm); fi
 
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi

@@ -204,9 +204,9 @@ TEST_CASE("the winch plant pays out at the commanded speed and moves the compone
   CHECK(w.payout() - s.component_depth == Approx(0.98).margin(0.03));
   CHECK(w.component_position().z() - z0 == Approx(0.98).margin(0.03));
   CHECK(w.line_pull() == Approx(60.0).margin(1.0));
-  w.set_winch_speed(-5.0);  // clamped to the drum's 0.5 m/s
+  w.set_winch_speed(-5.0);  // clamped to the drum's 1 m/s
   for (int i = 0; i < 100; ++i) w.step(0.01);
-  CHECK(w.winch_line_speed() == Approx(-0.5));
+  CHECK(w.winch_line_speed() == Approx(-1.0));
 }
 
 TEST_CASE("the magnetometer sees the beacon's dipole at its frequency on top of the earth field", "[sim][world]") {

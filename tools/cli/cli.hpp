@@ -34,5 +34,18 @@ int cmd_bench(Args a);
 int cmd_snapshot(Args a);
 int cmd_scenario(Args a);
 int cmd_eval(Args a);
+int cmd_mission(Args a);   // cmd_mission.cpp: mission run|montecarlo
+int cmd_guidance(Args a);  // cmd_mission.cpp: guidance graph
+int cmd_record(Args a);    // cmd_record.cpp: record
+int cmd_bag(Args a);       // cmd_record.cpp: bag info|recover
+int cmd_play(Args a);      // cmd_record.cpp: play
+int cmd_plot(Args a);      // cmd_plot.cpp: plot trajectory|sonar|camera|heave
+
+// Sub-commands implemented in their own files.
+int eval_perception(Args& a);  // eval_perception.cpp
+int eval_winch(Args& a);       // eval_winch.cpp
+int bench_sim(Args& a);        // bench_sim.cpp
+int bench_perception(Args& a); // bench_perception.cpp
+int bench_record(Args& a);     // cmd_record.cpp
 
 }  // namespace dockline::cli

@@ -178,8 +178,6 @@ double run_ddsperf(std::size_t size, double rate, double duration) {
 
 }  // namespace
 
-int bench_sim(Args& a);
-int bench_perception(Args& a);
 
 int cmd_bench(Args a) {
   if (a.rest().empty()) throw Error("usage: dockline bench transport ...");
@@ -193,7 +191,8 @@ int cmd_bench(Args a) {
   }
   if (what == "sim") return bench_sim(a);
   if (what == "perception") return bench_perception(a);
-  if (what != "transport") throw Error("unknown benchmark '" + what + "' (transport, sim, perception)");
+  if (what == "record") return bench_record(a);
+  if (what != "transport") throw Error("unknown benchmark '" + what + "' (transport, sim, perception, record)");
   auto size = static_cast<std::size_t>(a.number("--size", 1024, 1, 256e6));
   double rate = a.number("--rate", 100, 0, 1e6);
   double duration = a.number("--duration", 5, 0.1, 3600);

@@ -198,10 +198,12 @@ int eval_perception(Args& a) {
 }
 
 int cmd_eval(Args a) {
-  if (a.rest().empty() || a.rest()[0] != "perception")
-    throw Error("usage: dockline eval perception [--scenario F] [--seed N] [--start M] [--speed MPS]");
+  const std::string what = a.rest().empty() ? "" : a.rest()[0];
+  if (what != "perception" && what != "winch")
+    throw Error("usage: dockline eval perception [--scenario F] [--seed N] [--start M] [--speed MPS]\n"
+                "       dockline eval winch [--hs M] [--tp S] [--duration S] [--seed N]");
   a.rest().erase(a.rest().begin());
-  return eval_perception(a);
+  return what == "winch" ? eval_winch(a) : eval_perception(a);
 }
 
 }  // namespace dockline::cli

@@ -22,7 +22,8 @@ running
 introspection (reads the DDS graph directly, no daemon)
   topic list [-v]                    topics with types, writer/reader counts, QoS, hosts
   topic info TOPIC                   writers and readers of one topic
-  topic echo TOPIC [-n N] [--json]   print samples (dockline types)
+  topic echo TOPIC [-n N] [--json] [--discovered]
+                                     print samples of any type (others' types from DDS type discovery)
   topic hz TOPIC [--window S] [-n N] rate, jitter and sizes of a topic
   node list [-v]                     components from their heartbeats
   param list NODE                    parameters of a component
@@ -34,9 +35,27 @@ simulation
   scenario keys                      every scenario key with type, unit, default, range
   scenario check FILE                validate a scenario file (file:line: key: what is wrong)
 
+mission (SIL)
+  mission run --scenario F [--seed N] [--speed X] [--report DIR]
+                                     launch the simulated system, dock once, report (last line key=value)
+  mission montecarlo --scenario F --runs N --seed S [--jobs J]
+                                     randomised missions, docking statistics (last line key=value)
+  guidance graph -o FILE.png|.dot    the docking state machine (active state highlighted when running)
+
+recording
+  record -o FILE.mcap [TOPIC ... | --all] [--duration S] [--split-size MB] [--compression zstd|lz4|none]
+                                     record topics to MCAP (CDR payloads, omgidl schemas)
+  bag info FILE                      topics, types, counts, rates, duration, size
+  bag recover FILE [-o OUT]          make a cut-off recording readable up to its last complete chunk
+  play FILE [--rate R] [--loop] [--topics T ...] [--start S] [--duration S] [--wait-for-readers S] [--no-progress]
+                                     republish a recording with its QoS and its clock
+  plot trajectory|sonar|camera|heave FILE.mcap [--at S] -o OUT.png
+
 evaluation (last line: key=value pairs)
   eval perception [--scenario F] [--seed N] [--start M] [--speed MPS]
                                      detectors and fusion on a scripted straight approach vs ground truth
+  eval winch [--hs M] [--tp S] [--duration S] [--seed N]
+                                     heave compensation and kill switch on the simulated dock
 
 benchmarks (last line: key=value pairs)
   bench transport --size BYTES --rate HZ --duration S [--mode inter|intra] [--ddsperf]
@@ -45,6 +64,7 @@ benchmarks (last line: key=value pairs)
   bench sim [--scenario F] [--duration S] [--sonar-rate HZ] [--camera-rate HZ]
                                      simulated seconds per wall second with sonar and camera rendering
   bench perception [--seconds S]     detector frame rates on one core (FLS 512x500, 768x2000; camera full res)
+  bench record [--duration S]        camera frames at 4 Hz + sonar at 15 Hz from another process into MCAP
 
 environment: ROS_DOMAIN_ID (default 0), CYCLONEDDS_URI (e.g. file://.../config/dds/loopback.xml),
              DOCKLINE_PLUGIN_PATH (extra component folders), DOCKLINE_LOG_LEVEL (info)
@@ -115,6 +135,12 @@ int main(int argc, char** argv) {
     else if (cmd == "snapshot") rc = cmd_snapshot(Args(a));
     else if (cmd == "scenario") rc = cmd_scenario(Args(a));
     else if (cmd == "eval") rc = cmd_eval(Args(a));
+    else if (cmd == "mission") rc = cmd_mission(Args(a));
+    else if (cmd == "guidance") rc = cmd_guidance(Args(a));
+    else if (cmd == "record") rc = cmd_record(Args(a));
+    else if (cmd == "bag") rc = cmd_bag(Args(a));
+    else if (cmd == "play") rc = cmd_play(Args(a));
+    else if (cmd == "plot") rc = cmd_plot(Args(a));
     else {
       std::fprintf(stderr, "dockline: unknown command '%s'\n\n%s", cmd.c_str(), kUsage);
       return 2;

@@ -38,7 +38,7 @@ const ParamSchema& scenario_schema() {
         .add_double("light.ambient", 0.5, "-", "daylight level (0 = night)").range(0, 1)
         .add_int("light.sun_glints", 0, "", "bright surface reflections near the surface").range(0, 100)
         .add_double("beacon.frequency", 17.0, "Hz", "EM beacon's AC frequency").range(1, 1000)
-        .add_double("beacon.moment", 2.0, "A m^2", "EM beacon's dipole moment amplitude").range(0.01, 100)
+        .add_double("beacon.moment", 10.0, "A m^2", "EM beacon's dipole moment amplitude (a 0.1 m^2, 100-turn coil at 1 A)").range(0.01, 100)
         .add_double("sonar.noise", 1.0, "-", "scale of sonar noise and speckle").range(0, 10)
         .add_int("sonar.stripes", 6, "", "beams with uneven sensitivity (constant-azimuth stripes)").range(0, 64)
         .add_double("sonar.spikes_per_ping", 20.0, "1/ping", "sparse electronic spikes per ping").range(0, 1000)

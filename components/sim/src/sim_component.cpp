@@ -1,6 +1,7 @@
 // sim::World: the SIL world as a component. Owns simulated time (/clock), steps
 // the physics in lock-step with the wall clock times `speed`, and feeds the
 // vehicle's and the dock's sensor topics plus the ground truth.
+#include <algorithm>
 #include <atomic>
 #include <mutex>
 #include <thread>
@@ -32,7 +33,12 @@ class WorldComponent : public Component {
         .add_string("vehicle_ns", "vehicle", "namespace of the vehicle's topics")
         .read_only()
         .add_string("dock_ns", "dock", "namespace of the dock's topics")
-        .read_only();
+        .read_only()
+        // The dock's discrete hardware inputs, settable at run time (`dockline param set`)
+        // so that tests and operators can throw the kill switch or flood a compartment.
+        .add_bool("kill_switch", false, "the dock's 433 MHz kill switch is engaged")
+        .add_strings("leaks", std::vector<std::string>{}, "wet compartments (of floater_port, floater_stbd, component, electronics)")
+        .add_double("battery_voltage", 25.2, "V", "the dock's battery voltage").range(0, 60);
   }
 
   explicit WorldComponent(Context& ctx) : ctx_(ctx), world_(load_scenario(ctx.params().get<std::string>("scenario"))) {
@@ -47,6 +53,7 @@ class WorldComponent : public Component {
     feedback_pub_ = ctx.publisher_at(dns, topics::kWinchFeedback);
     ctx.subscribe_at(dns, topics::kWinchDrive, [this](const MsgPtr<m::WinchDrive>& d) {
       std::lock_guard lk(m_);
+      world_.set_winch_brake(d->brake);
       world_.set_winch_speed(d->brake ? 0.0 : d->line_speed);
       world_.set_magnet(d->magnet_on);
       world_.set_beacon(d->beacon_on);
@@ -141,10 +148,21 @@ class WorldComponent : public Component {
       msg->payout = world_.payout();
       msg->line_speed = world_.winch_line_speed();
       msg->line_pull = world_.line_pull();
-      msg->platform_heave = world_.platform_heave();
+      msg->platform_heave = -world_.platform_heave();  // the motion sensor reports up positive
       msg->platform_heave_rate = world_.platform_heave_rate();
       msg->latch_switch = world_.latched();
       msg->magnet_on = world_.magnet_on();
+      msg->kill_switch = ctx_.params().get<bool>("kill_switch");
+      static const char* kCompartments[] = {"floater_port", "floater_stbd", "component", "electronics"};
+      auto wet = ctx_.params().get<std::vector<std::string>>("leaks");
+      auto* leaks = seq_resize(msg->leaks, 4);
+      auto* names = seq_resize(msg->leak_names, 4);
+      for (int i = 0; i < 4; ++i) {
+        leaks[i] = std::find(wet.begin(), wet.end(), kCompartments[i]) != wet.end();
+        set_string(names[i], kCompartments[i]);
+      }
+      msg->battery_voltage = ctx_.params().get<double>("battery_voltage");
+      msg->temperature = 24.0;
       feedback_pub_->publish(std::move(msg));
     }
     if (every("truth_rate")) {

@@ -165,9 +165,12 @@ void World::step_vehicle(double dt) {
 
 void World::step_dock(double dt) {
   // Winch plant: speed follows the command with an acceleration limit; payout bounded by the cable.
-  const double max_speed = 0.5, max_acc = 1.0;
+  const double max_speed = 1.0, max_acc = 2.0;  // [m/s], [m/s^2]: an active-heave-compensation class drive
   double want = clamp(winch_speed_cmd_, max_speed);
-  winch_speed_ += std::clamp(want - winch_speed_, -max_acc * dt, max_acc * dt);
+  // The drum brake overrides the drive and stops the drum much faster than the motor can.
+  const double brake_dec = 20.0;  // [m/s^2]
+  if (winch_brake_) winch_speed_ -= std::clamp(winch_speed_, -brake_dec * dt, brake_dec * dt);
+  else winch_speed_ += std::clamp(want - winch_speed_, -max_acc * dt, max_acc * dt);
   payout_ += winch_speed_ * dt;
   if (payout_ < 0.3) payout_ = 0.3, winch_speed_ = std::max(0.0, winch_speed_);
   if (payout_ > sc_.cable_length) payout_ = sc_.cable_length, winch_speed_ = std::min(0.0, winch_speed_);

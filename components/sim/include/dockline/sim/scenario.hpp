@@ -37,7 +37,7 @@ struct Scenario {
   double sound_speed = 1500;              // [m/s]
   // EM beacon in the docking component (Gutnik & Groper 2024): a vertical AC dipole.
   double beacon_hz = 17.0;                // [Hz]
-  double beacon_moment = 2.0;             // [A m^2]
+  double beacon_moment = 10.0;            // [A m^2]
   // Sonar conditions (paper Table 3: the sea was "extremely noisy").
   double sonar_noise = 1.0;               // scale of additive noise and speckle [-]
   int sonar_stripes = 6;

@@ -65,6 +65,7 @@ class World {
   // Commands in.
   void set_setpoint(const Setpoint& sp);        // arbitration by priority, then newest
   void set_winch_speed(double line_speed);      // [m/s] payout rate (+ = lower); clamped by the plant
+  void set_winch_brake(bool on) { winch_brake_ = on; }  // drum brake: stops the drum at 20 m/s^2, overrides the speed
   void set_magnet(bool on) { magnet_on_ = on; }
   void set_beacon(bool on) { beacon_on_ = on; }
 
@@ -119,6 +120,7 @@ class World {
   double plat_roll_ = 0, plat_pitch_ = 0;
   // Winch and component.
   double payout_ = 0, winch_speed_cmd_ = 0, winch_speed_ = 0;
+  bool winch_brake_ = false;
   Eigen::Vector3d comp_p_, comp_v_ = Eigen::Vector3d::Zero();
   double comp_acc_z_ = 0;
   bool magnet_on_ = true, beacon_on_ = true, latched_ = false;

@@ -1,0 +1,77 @@
+#pragma once
+// WinchHardware on the simulator's plant in the same process (sim::World): for the
+// evaluation (`dockline eval winch`) and the unit tests. The same plant, feedback and
+// pressure sampling as the sim::World component gives over DDS, without the transport.
+// Header-only: users link dockline_sim themselves (the controller library stays free of it).
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "dockline/sim/world.hpp"
+#include "dockline/winch_controller/winch_controller.hpp"
+
+namespace dockline::winch_controller {
+
+class WorldHardware : public WinchHardware {
+ public:
+  // pressure_rate: the component pressure sensor's rate [Hz] (10 Hz in SIL).
+  explicit WorldHardware(sim::World& w, double pressure_rate = 10.0) : w_(w), pressure_period_(1.0 / pressure_rate) {}
+
+  // The dock's discrete inputs (the sim component's runtime parameters in SIL).
+  bool kill_switch = false;
+  std::vector<std::string> wet;  // of floater_port, floater_stbd, component, electronics
+  double battery_voltage = 25.2;
+  bool pressure_dropout = false;  // the component's pressure sensor stops answering
+  bool feedback_dropout = false;  // the drum's feedback link stops (the last reading stays)
+
+  std::optional<Feedback> feedback() override {
+    if (feedback_dropout) return last_feedback_;
+    Feedback& f = last_feedback_.emplace();
+    f.stamp = w_.time();
+    f.payout = w_.payout();
+    f.line_speed = w_.winch_line_speed();
+    f.line_pull = w_.line_pull();
+    f.platform_heave = -w_.platform_heave();  // the world's is down positive; the motion sensor's up
+    f.platform_heave_rate = w_.platform_heave_rate();
+    f.latch_switch = w_.latched();
+    f.magnet_on = w_.magnet_on();
+    f.kill_switch = kill_switch;
+    for (const char* c : {"floater_port", "floater_stbd", "component", "electronics"}) {
+      f.leak_names.emplace_back(c);
+      bool is_wet = false;
+      for (auto& x : wet) is_wet = is_wet || x == c;
+      f.leaks.push_back(is_wet);
+    }
+    f.battery_voltage = battery_voltage;
+    f.temperature = 24.0;
+    return f;
+  }
+
+  std::optional<DepthSample> depth() override {
+    // Sampled at the sensor's rate on simulated time, with the sensor's noise.
+    if (!pressure_dropout && w_.time() + 1e-9 >= next_sample_) {
+      last_ = DepthSample{w_.time(), w_.component_pressure_depth()};
+      next_sample_ = w_.time() + pressure_period_;
+    }
+    return last_;
+  }
+
+  void drive(const Drive& d) override {
+    last_drive = d;
+    w_.set_winch_brake(d.brake);
+    w_.set_winch_speed(d.brake ? 0.0 : d.line_speed);
+    w_.set_magnet(d.magnet_on);
+    w_.set_beacon(d.beacon_on);
+  }
+
+  Drive last_drive;
+
+ private:
+  sim::World& w_;
+  double pressure_period_;
+  double next_sample_ = 0;
+  std::optional<DepthSample> last_;
+  std::optional<Feedback> last_feedback_;
+};
+
+}  // namespace dockline::winch_controller

@@ -1,0 +1,458 @@
+#include "dockline/winch_controller/winch_controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+
+namespace dockline::winch_controller {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::string fmt(const char* f, double a) {
+  char b[128];
+  std::snprintf(b, sizeof b, f, a);
+  return b;
+}
+std::string fmt(const char* f, double a, double c) {
+  char b[192];
+  std::snprintf(b, sizeof b, f, a, c);
+  return b;
+}
+
+// Fastest speed towards a limit `room` metres away that the drive can still stop from.
+double stop_speed(double room, double accel) { return std::sqrt(2.0 * accel * std::max(0.0, room)); }
+
+}  // namespace
+
+const char* mode_name(Mode m) {
+  switch (m) {
+    case Mode::Standby: return "STANDBY";
+    case Mode::Lower: return "LOWER";
+    case Mode::Raise: return "RAISE";
+    case Mode::Retrieve: return "RETRIEVE";
+    case Mode::Stop: return "STOP";
+  }
+  return "?";
+}
+
+std::vector<std::string> validate(const Config& c) {
+  std::vector<std::string> e;
+  const Limits& l = c.limits;
+  auto positive = [&](const char* name, double v) {
+    if (!std::isfinite(v) || v <= 0) e.push_back(std::string(name) + ": must be set and > 0 (got " + fmt("%g", v) + ")");
+  };
+  positive("max_depth", l.max_depth);
+  positive("min_payout", l.min_payout);
+  positive("max_payout", l.max_payout);
+  positive("cable_length", l.cable_length);
+  positive("cable_rating", l.cable_rating);
+  positive("max_line_pull", l.max_line_pull);
+  positive("pressure_timeout", l.pressure_timeout);
+  positive("feedback_timeout", l.feedback_timeout);
+  positive("max_line_speed", l.max_line_speed);
+  positive("max_line_accel", l.max_line_accel);
+  if (!std::isfinite(l.min_depth) || l.min_depth < 0) e.push_back("min_depth: must be set and >= 0");
+  if (!std::isfinite(l.min_line_pull) || l.min_line_pull < 0) e.push_back("min_line_pull: must be set and >= 0");
+  if (l.min_depth >= l.max_depth)
+    e.push_back(fmt("min_depth %.3f m must be shallower than max_depth %.3f m", l.min_depth, l.max_depth));
+  if (l.min_payout >= l.max_payout)
+    e.push_back(fmt("min_payout %.3f m must be below max_payout %.3f m", l.min_payout, l.max_payout));
+  if (l.max_payout > l.cable_length)
+    e.push_back(fmt("max_payout %.3f m is more than the cable_length %.3f m on the drum", l.max_payout, l.cable_length));
+  if (l.max_line_pull >= l.cable_rating)
+    e.push_back(fmt("max_line_pull %.1f N must be below the cable_rating %.1f N", l.max_line_pull, l.cable_rating));
+  if (l.min_line_pull >= l.max_line_pull)
+    e.push_back(fmt("min_line_pull %.1f N (slack) must be below max_line_pull %.1f N", l.min_line_pull, l.max_line_pull));
+  if (l.max_depth > l.max_payout + 1e-9)
+    e.push_back(fmt("max_depth %.3f m cannot be reached with max_payout %.3f m", l.max_depth, l.max_payout));
+  if (!(c.kp > 0) || !(c.ki >= 0) || !(c.heave_ff_gain >= 0)) e.push_back("gains: kp > 0, ki >= 0, heave_ff_gain >= 0");
+  if (!(c.transit_speed > 0) || c.transit_speed > l.max_line_speed)
+    e.push_back(fmt("transit_speed %.3f m/s must be > 0 and at most max_line_speed %.3f m/s", c.transit_speed,
+                    l.max_line_speed));
+  if (!(c.retrieve_speed > 0) || c.retrieve_speed > l.max_line_speed)
+    e.push_back(fmt("retrieve_speed %.3f m/s must be > 0 and at most max_line_speed %.3f m/s", c.retrieve_speed,
+                    l.max_line_speed));
+  if (c.stow_payout < l.min_payout || c.stow_payout > l.max_payout)
+    e.push_back(fmt("stow_payout %.3f m must lie within min_payout %.3f m .. max_payout", c.stow_payout, l.min_payout));
+  if (c.retrieve_payout < l.min_payout || c.retrieve_payout > l.max_payout)
+    e.push_back(fmt("retrieve_payout %.3f m must lie within min_payout %.3f m .. max_payout", c.retrieve_payout,
+                    l.min_payout));
+  if (c.latch_confirm_s < 0 || c.slack_confirm_s < 0 || c.overload_confirm_s < 0)
+    e.push_back("confirmation times must be >= 0");
+  return e;
+}
+
+Config config_from(const NumberLookup& number) {
+  Config c;
+  Limits& l = c.limits;
+  auto req = [&](const char* name, double& field) {
+    auto v = number(name);
+    if (!v) throw std::invalid_argument(std::string("safety parameter '") + name + "' is not set");
+    field = *v;
+  };
+  auto opt = [&](const char* name, double& field) {
+    if (auto v = number(name)) field = *v;
+  };
+  req("min_depth", l.min_depth);
+  req("max_depth", l.max_depth);
+  req("min_payout", l.min_payout);
+  req("max_payout", l.max_payout);
+  req("cable_length", l.cable_length);
+  req("cable_rating", l.cable_rating);
+  req("max_line_pull", l.max_line_pull);
+  req("min_line_pull", l.min_line_pull);
+  req("pressure_timeout", l.pressure_timeout);
+  req("feedback_timeout", l.feedback_timeout);
+  req("max_line_speed", l.max_line_speed);
+  req("max_line_accel", l.max_line_accel);
+  req("min_battery_voltage", c.min_battery_voltage);
+  req("stow_payout", c.stow_payout);
+  req("retrieve_payout", c.retrieve_payout);
+  opt("kp", c.kp);
+  opt("ki", c.ki);
+  opt("heave_ff_gain", c.heave_ff_gain);
+  opt("transit_speed", c.transit_speed);
+  opt("retrieve_speed", c.retrieve_speed);
+  opt("latch_confirm_s", c.latch_confirm_s);
+  opt("slack_confirm_s", c.slack_confirm_s);
+  opt("overload_confirm_s", c.overload_confirm_s);
+  if (auto v = number("auto_retrieve")) c.auto_retrieve = *v != 0;
+  return c;
+}
+
+WinchController::WinchController(const Config& c, Mode start, double start_depth) : cfg_(c) {
+  auto errs = validate(c);
+  if (!errs.empty()) {
+    std::string all = "winch controller configuration:";
+    for (auto& s : errs) all += "\n  " + s;
+    throw std::invalid_argument(all);
+  }
+  st_.component_depth = st_.depth_estimate = kNaN;
+  target_ = ref_ = start_depth;
+  if (start != Mode::Stop) {
+    if (auto why = check_depth(start_depth); !why.empty()) throw std::invalid_argument("start depth: " + why);
+    if (start != Mode::Standby) throw std::invalid_argument("the winch starts in STOP or STANDBY only");
+  }
+  mode_ = start;
+  st_.mode = start;
+  st_.target_depth = target_;
+}
+
+std::vector<std::string> WinchController::take_events() { return std::exchange(events_, {}); }
+
+std::string WinchController::check_depth(double d) const {
+  const Limits& l = cfg_.limits;
+  if (!std::isfinite(d)) return "target depth is not a number";
+  if (d < l.min_depth) return fmt("target depth %.2f m is shallower than min_depth %.2f m", d, l.min_depth);
+  if (d > l.max_depth) return fmt("target depth %.2f m is beyond max_depth %.2f m", d, l.max_depth);
+  return "";
+}
+
+bool WinchController::holding_depth() const {
+  return !killed_ && !parked_ && (mode_ == Mode::Standby || mode_ == Mode::Lower || (mode_ == Mode::Raise && target_ > 0));
+}
+
+CommandResult WinchController::command(const Command& c) {
+  auto refuse = [&](std::string why) {
+    rejected_ = "command refused (" + (c.client.empty() ? std::string("?") : c.client) + "): " + why;
+    event(rejected_);
+    return CommandResult{false, why};
+  };
+  if (c.mode > static_cast<uint8_t>(Mode::Stop))
+    return refuse("unknown mode " + std::to_string(c.mode) + " (STANDBY 0, LOWER 1, RAISE 2, RETRIEVE 3, STOP 4)");
+  const Mode m = static_cast<Mode>(c.mode);
+  if (last_kill_switch_ && m != Mode::Stop) return refuse("the kill switch is engaged");
+  if (!std::isfinite(c.led_intensity) || c.led_intensity < 0 || c.led_intensity > 1)
+    return refuse(fmt("led_intensity %g is outside 0..1", c.led_intensity));
+  // The depth the winch holds now: where a LOWER or RAISE ramp starts.
+  const double here = holding_depth() ? ref_ : (std::isfinite(st_.depth_estimate) ? st_.depth_estimate : target_);
+  switch (m) {
+    case Mode::Standby:
+      if (auto why = check_depth(c.target_depth); !why.empty()) return refuse(why);
+      break;
+    case Mode::Lower:
+      if (auto why = check_depth(c.target_depth); !why.empty()) return refuse(why);
+      if (c.target_depth < here - 1e-6)
+        return refuse(fmt("LOWER to %.2f m is shallower than the present %.2f m (use RAISE)", c.target_depth, here));
+      break;
+    case Mode::Raise:
+      if (c.target_depth == 0) break;  // to the platform
+      if (auto why = check_depth(c.target_depth); !why.empty()) return refuse(why);
+      if (c.target_depth > here + 1e-6)
+        return refuse(fmt("RAISE to %.2f m is deeper than the present %.2f m (use LOWER)", c.target_depth, here));
+      break;
+    case Mode::Retrieve:
+      if (!st_.latched) return refuse("RETRIEVE needs a latched vehicle (latch switch open or magnet off)");
+      break;
+    case Mode::Stop: break;
+  }
+  rejected_.clear();
+  killed_ = false;
+  magnet_ = c.magnet_on;
+  beacon_ = c.beacon_on;
+  leds_ = c.leds_on;
+  led_intensity_ = c.led_intensity;
+  const bool was_holding = holding_depth();
+  if (m == Mode::Standby || m == Mode::Lower || (m == Mode::Raise && c.target_depth > 0)) {
+    // STANDBY steps the set-point; LOWER/RAISE ramp it from where the winch is at transit_speed.
+    ref_ = m == Mode::Standby ? c.target_depth : here;
+    target_ = c.target_depth;
+    if (!was_holding) integ_ = 0;
+  } else if (m == Mode::Raise) {
+    park_payout_ = cfg_.stow_payout;
+  } else if (m == Mode::Retrieve) {
+    park_payout_ = cfg_.retrieve_payout;
+  }
+  enter(m);
+  return {true, ""};
+}
+
+CommandResult WinchController::set_target_depth(double d) {
+  if (auto why = check_depth(d); !why.empty()) return {false, why};
+  if (!holding_depth())
+    return {false, std::string("the winch is not holding depth (mode ") + mode_name(mode_) +
+                       (parked_ ? ", parked" : "") + "): send a STANDBY command"};
+  Command c;
+  c.mode = static_cast<uint8_t>(d >= ref_ ? Mode::Lower : Mode::Raise);
+  c.target_depth = d;
+  c.magnet_on = magnet_, c.beacon_on = beacon_, c.leds_on = leds_, c.led_intensity = led_intensity_;
+  c.client = "parameter target_depth";
+  return command(c);
+}
+
+CommandResult WinchController::set_beacon(bool on) {
+  if (killed_ && on) return {false, "the kill switch stopped the dock: send a command first"};
+  beacon_ = on;
+  return {true, ""};
+}
+
+void WinchController::enter(Mode m) {
+  if (m != mode_) event(std::string("mode ") + mode_name(mode_) + " -> " + mode_name(m));
+  mode_ = m;
+  parked_ = false;
+}
+
+// Depth of the component now: the newest pressure sample, carried forward from its
+// measurement time with the payout since then minus the platform's rise since then
+// (depth = platform depth + payout). This removes the 10 Hz sampling and transport delay
+// from the feedback path.
+double WinchController::estimate_depth() {
+  if (!depth_) return kNaN;
+  if (hist_.empty()) return depth_->depth;
+  const Hist& cur = hist_.back();
+  Hist at = hist_.front();
+  if (depth_->stamp >= cur.t) {
+    at = cur;
+  } else if (depth_->stamp > hist_.front().t) {
+    auto it = std::lower_bound(hist_.begin(), hist_.end(), depth_->stamp, [](const Hist& h, double t) { return h.t < t; });
+    const Hist& b = *it;
+    const Hist& a = *(it - 1);
+    const double w = b.t > a.t ? (depth_->stamp - a.t) / (b.t - a.t) : 1.0;
+    at = {depth_->stamp, a.payout + w * (b.payout - a.payout), a.heave_int + w * (b.heave_int - a.heave_int)};
+  }
+  return depth_->depth + (cur.payout - at.payout) - (cur.heave_int - at.heave_int);
+}
+
+std::string WinchController::describe_faults(uint32_t f, const Feedback* fb, double d_est) const {
+  const Limits& l = cfg_.limits;
+  std::vector<std::string> parts;
+  if (f & fault::kKill) parts.push_back("kill switch engaged: drum stopped, brake set");
+  if (f & fault::kStalePressure)
+    parts.push_back(std::isfinite(st_.pressure_age)
+                        ? fmt("component pressure %.2f s old (limit %.2f s): brake set", st_.pressure_age, l.pressure_timeout)
+                        : std::string("no component pressure yet: brake set"));
+  if (f & fault::kOverDepth) parts.push_back(fmt("component at %.2f m, beyond max_depth %.2f m: hauling only", d_est, l.max_depth));
+  if (fb && (f & fault::kOverPayout))
+    parts.push_back(fmt("payout %.2f m beyond max_payout %.2f m: hauling only", fb->payout, l.max_payout));
+  if (fb && (f & fault::kOverload))
+    parts.push_back(fmt("line pull %.0f N above max_line_pull %.0f N: not hauling", fb->line_pull, l.max_line_pull));
+  if (fb && (f & fault::kSlack))
+    parts.push_back(fmt("slack line: pull %.0f N below %.0f N: not paying out", fb->line_pull, l.min_line_pull));
+  if (fb && (f & fault::kLeak)) {
+    std::string wet;
+    for (size_t i = 0; i < fb->leaks.size(); ++i)
+      if (fb->leaks[i]) wet += (wet.empty() ? "" : ", ") + (i < fb->leak_names.size() ? fb->leak_names[i] : std::to_string(i));
+    parts.push_back("leak: " + wet);
+  }
+  std::string s;
+  for (auto& p : parts) s += (s.empty() ? "" : "; ") + p;
+  return s;
+}
+
+void WinchController::tick(double now, WinchHardware& hw) { hw.drive(step(now, hw.feedback(), hw.depth())); }
+
+Drive WinchController::step(double now, const std::optional<Feedback>& fb_in, const std::optional<DepthSample>& depth) {
+  const Limits& l = cfg_.limits;
+  const double dt = last_t_ < 0 ? 0.0 : std::clamp(now - last_t_, 0.0, 0.1);
+  last_t_ = now;
+
+  // Feedback: integrate the heave rate and keep a short history to align late depth samples.
+  const bool fb_ok = fb_in && now - fb_in->stamp <= l.feedback_timeout;
+  if (fb_in && fb_in->stamp > last_fb_stamp_) {
+    if (last_fb_stamp_ >= 0) heave_int_ += fb_in->platform_heave_rate * std::min(fb_in->stamp - last_fb_stamp_, 0.1);
+    last_fb_stamp_ = fb_in->stamp;
+    hist_.push_back({fb_in->stamp, fb_in->payout, heave_int_});
+    while (hist_.size() > 2 && hist_.front().t < fb_in->stamp - 3.0) hist_.pop_front();
+  }
+  if (depth && (!depth_ || depth->stamp > depth_->stamp)) depth_ = depth;
+  const double age = depth_ ? now - depth_->stamp : std::numeric_limits<double>::infinity();
+  const bool stale = age > l.pressure_timeout;
+  const double d_est = estimate_depth();
+  st_.pressure_age = age;  // fault texts below read it
+
+  // Faults.
+  uint32_t f = 0;
+  const Feedback* fb = fb_ok ? &*fb_in : nullptr;
+  if (stale) f |= fault::kStalePressure;
+  if (fb) {
+    last_kill_switch_ = fb->kill_switch;
+    if (fb->kill_switch) {
+      f |= fault::kKill;
+      if (!killed_) {
+        killed_ = true;
+        event("kill switch engaged");
+        enter(Mode::Stop);
+      }
+    }
+    if (std::any_of(fb->leaks.begin(), fb->leaks.end(), [](bool b) { return b; })) f |= fault::kLeak;
+    if (fb->payout > l.max_payout) f |= fault::kOverPayout;
+    // Overload and slack are confirmed over a short time (one noisy load-cell sample is not a fault).
+    if (fb->line_pull > l.max_line_pull) {
+      if (overload_since_ < 0) overload_since_ = now;
+      if (now - overload_since_ >= cfg_.overload_confirm_s) overload_ = true;
+    } else {
+      overload_since_ = -1;
+      if (fb->line_pull <= 0.9 * l.max_line_pull) overload_ = false;
+    }
+    if (fb->line_pull < l.min_line_pull) {
+      if (slack_since_ < 0) slack_since_ = now;
+      if (now - slack_since_ >= cfg_.slack_confirm_s) slack_ = true;
+    } else {
+      slack_since_ = -1;
+      slack_ = false;
+    }
+    if (fb->latch_switch && fb->magnet_on) {
+      if (latch_since_ < 0) latch_since_ = now;
+    } else {
+      latch_since_ = -1;
+    }
+    st_.latched = latch_since_ >= 0 && now - latch_since_ >= cfg_.latch_confirm_s;
+  } else {
+    // Without fresh feedback nothing it reported can be confirmed cleared: keep those faults.
+    f |= last_faults_ & (fault::kKill | fault::kLeak | fault::kOverPayout | fault::kOverload | fault::kSlack);
+    st_.latched = false;
+  }
+  if (overload_) f |= fault::kOverload;
+  if (slack_) f |= fault::kSlack;
+  if (!stale && d_est > l.max_depth) f |= fault::kOverDepth;
+
+  // The vehicle cannot command the dock underwater: lift it once the latch is confirmed.
+  if (cfg_.auto_retrieve && st_.latched && mode_ == Mode::Standby && !killed_) {
+    event("latch confirmed: automatic RETRIEVE");
+    park_payout_ = cfg_.retrieve_payout;
+    enter(Mode::Retrieve);
+  }
+
+  // Decide the line speed.
+  const bool depth_mode = mode_ == Mode::Standby || mode_ == Mode::Lower || (mode_ == Mode::Raise && target_ > 0);
+  bool brake = killed_ || !fb || mode_ == Mode::Stop || parked_ || (depth_mode && stale);
+  double v = 0;
+  if (!brake && depth_mode) {
+    double ref_rate = 0;
+    if (mode_ != Mode::Standby) {
+      const double step = cfg_.transit_speed * dt;
+      if (std::abs(target_ - ref_) <= step) {
+        ref_ = target_;
+        event(fmt("reached %.2f m", target_));
+        enter(Mode::Standby);
+      } else {
+        ref_rate = target_ > ref_ ? cfg_.transit_speed : -cfg_.transit_speed;
+        ref_ += ref_rate * dt;
+      }
+    }
+    // depth = platform depth + payout, so payout rate = platform rise rate + wanted depth rate.
+    const double e = ref_ - d_est;
+    const double v_ff = cfg_.heave_ff_gain * fb->platform_heave_rate + ref_rate;
+    const double v_unsat = v_ff + cfg_.kp * e + cfg_.ki * integ_;
+    v = std::clamp(v_unsat, -l.max_line_speed, l.max_line_speed);
+    // The integral only trims the steady error (sensor offsets, feed-forward gain): it runs
+    // near the set-point and not while saturated, so a set-point step does not wind it up.
+    if (v == v_unsat && std::abs(e) < 0.1)
+      integ_ = std::clamp(integ_ + e * dt, -0.2 / std::max(cfg_.ki, 1e-9), 0.2 / std::max(cfg_.ki, 1e-9));
+  } else if (!brake) {
+    // RETRIEVE or RAISE to the platform: drive the payout to its goal, then set the brake.
+    const double e = park_payout_ - fb->payout;
+    const double speed = mode_ == Mode::Retrieve ? cfg_.retrieve_speed : cfg_.transit_speed;
+    if (std::abs(e) < 0.01 && std::abs(fb->line_speed) < 0.05) {
+      parked_ = true;
+      brake = true;
+      event(fmt("parked at payout %.2f m", fb->payout));
+    } else {
+      v = std::copysign(std::min({speed, stop_speed(std::abs(e), 0.5 * l.max_line_accel), cfg_.kp * std::abs(e)}), e);
+    }
+  }
+  if (!brake) {
+    // Limits, never switched off: slow down in time for the payout and depth limits (at half
+    // the drive's deceleration: margin for the loop's one-step lag).
+    const double a_stop = 0.5 * l.max_line_accel;
+    v = std::min(v, stop_speed(l.max_payout - fb->payout, a_stop));
+    v = std::max(v, -stop_speed(fb->payout - l.min_payout, a_stop));
+    if (std::isfinite(d_est) && !stale) v = std::min(v, stop_speed(l.max_depth - d_est, a_stop));
+    if (f & (fault::kOverPayout | fault::kOverDepth | fault::kSlack)) v = std::min(v, 0.0);
+    if (f & fault::kOverload) v = std::max(v, 0.0);
+    v_cmd_ += std::clamp(v - v_cmd_, -l.max_line_accel * dt, l.max_line_accel * dt);
+  } else {
+    v_cmd_ = 0;
+    if (depth_mode && stale) integ_ = 0;
+  }
+
+  const Feedback* fb_known = fb_in ? &*fb_in : nullptr;  // the newest, fresh or not: for the texts
+  if (f != last_faults_) {
+    uint32_t raised = f & ~last_faults_, cleared = last_faults_ & ~f;
+    if (raised) event("fault: " + describe_faults(raised, fb_known, d_est));
+    if (cleared) event("cleared: " + describe_faults(cleared, fb_known, d_est));
+    last_faults_ = f;
+  }
+
+  Drive d;
+  d.line_speed = v_cmd_;
+  d.brake = brake;
+  // The kill switch stops motion and silences the dock, but keeps the magnet as it was:
+  // dropping a latched vehicle is itself an uncontrolled event.
+  d.magnet_on = magnet_;
+  d.beacon_on = beacon_ && !killed_;
+  d.leds_on = leds_ && !killed_;
+  d.led_intensity = d.leds_on ? led_intensity_ : 0.0;
+
+  st_.stamp = now;
+  st_.mode = mode_;
+  st_.component_depth = depth_ ? depth_->depth : kNaN;
+  st_.depth_estimate = d_est;
+  st_.target_depth = target_;
+  st_.feedback_ok = fb != nullptr;
+  if (fb_in) {
+    st_.payout = fb_in->payout, st_.line_speed = fb_in->line_speed, st_.line_pull = fb_in->line_pull;
+    st_.platform_heave = fb_in->platform_heave;
+    st_.magnet_on = fb_in->magnet_on;
+    st_.battery_voltage = fb_in->battery_voltage;
+    st_.low_battery = fb_in->battery_voltage < cfg_.min_battery_voltage;
+  }
+  st_.beacon_on = d.beacon_on, st_.leds_on = d.leds_on, st_.led_intensity = d.led_intensity;
+  st_.brake_on = brake;
+  st_.parked = parked_;
+  st_.faults = f;
+  st_.fault_text = describe_faults(f, fb_known, d_est);
+  if (!fb) {
+    std::string s = fb_in ? fmt("winch feedback %.2f s old (limit %.2f s): brake set", now - fb_in->stamp, l.feedback_timeout)
+                          : std::string("no winch feedback yet: brake set");
+    st_.fault_text = st_.fault_text.empty() ? s : s + "; " + st_.fault_text;
+  }
+  if (!rejected_.empty()) st_.fault_text += (st_.fault_text.empty() ? "" : "; ") + rejected_;
+  return d;
+}
+
+}  // namespace dockline::winch_controller

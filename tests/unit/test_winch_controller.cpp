@@ -1,0 +1,367 @@
+// The winch controller on the simulator's winch plant in process (sim::World, 100 Hz,
+// component pressure at 10 Hz with its noise): step response, heave rejection on a
+// seeded sea, every limit, the kill switch and stale pressure.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <functional>
+#include <stdexcept>
+
+#include "dockline/sim/scenario.hpp"
+#include "dockline/sim/world.hpp"
+#include "dockline/winch_controller/winch_controller.hpp"
+#include "dockline/winch_controller/world_hardware.hpp"
+#include "test_support.hpp"
+
+using namespace dockline;
+using namespace dockline::winch_controller;
+
+namespace {
+
+// The limits of bringup/dock.launch.yaml, tightened per test where a limit is under test.
+Config dock_config() {
+  Config c;
+  Limits& l = c.limits;
+  l.cable_length = 10.0, l.min_payout = 0.4, l.max_payout = 9.5, l.min_depth = 0.5, l.max_depth = 8.0;
+  l.cable_rating = 3000, l.max_line_pull = 1500, l.min_line_pull = 20;
+  l.max_line_speed = 1.0, l.max_line_accel = 2.0, l.pressure_timeout = 0.5, l.feedback_timeout = 0.1;
+  c.min_battery_voltage = 22.0, c.stow_payout = 0.5, c.retrieve_payout = 0.8;
+  return c;
+}
+
+sim::Scenario sea(double hs, double tp = 6.0, uint64_t seed = 1, double depth = 2.5) {
+  auto sc = sim::load_scenario(dockline::testing::source_dir() + "/config/scenarios/default.yaml");
+  sc.wave_hs = hs, sc.wave_tp = tp, sc.seed = seed, sc.component_depth = depth;
+  return sc;
+}
+
+Command cmd(Mode m, double depth, bool magnet = true, bool beacon = true) {
+  Command c;
+  c.mode = static_cast<uint8_t>(m);
+  c.target_depth = depth;
+  c.magnet_on = magnet, c.beacon_on = beacon;
+  c.client = "test";
+  return c;
+}
+
+// Controller + plant, stepped together at 100 Hz of simulated time.
+struct Rig {
+  Rig(const sim::Scenario& sc, const Config& c, Mode start = Mode::Standby, double start_depth = 2.5)
+      : world(sc), hw(world, 10.0), ctl(c, start, start_depth) {}
+  void step(const std::function<void()>& each = {}) {
+    ctl.tick(world.time(), hw);
+    world.step(0.01);
+    if (each) each();
+  }
+  void run(double s, const std::function<void()>& each = {}) {
+    const double end = world.time() + s;
+    while (world.time() < end - 1e-9) step(each);
+  }
+  bool run_until(const std::function<bool()>& pred, double max_s) {
+    const double end = world.time() + max_s;
+    while (world.time() < end - 1e-9) {
+      step();
+      if (pred()) return true;
+    }
+    return false;
+  }
+  double depth() const { return world.component_position().z(); }
+  sim::World world;
+  WorldHardware hw;
+  WinchController ctl;
+};
+
+}  // namespace
+
+TEST_CASE("a depth set-point step settles within limits and without overshoot", "[winch]") {
+  Rig r(sea(0.0), dock_config());
+  r.run(10);
+  CHECK(r.depth() == Approx(2.5).margin(0.01));
+  REQUIRE(r.ctl.command(cmd(Mode::Standby, 3.5)).accepted);
+  double max_depth = 0, max_speed = 0, t_in = -1;
+  const double t0 = r.world.time();
+  r.run(15, [&] {
+    max_depth = std::max(max_depth, r.depth());
+    max_speed = std::max(max_speed, std::abs(r.world.winch_line_speed()));
+    if (t_in < 0 && std::abs(r.depth() - 3.5) < 0.02) t_in = r.world.time() - t0;
+  });
+  CHECK(max_speed <= 1.0 + 1e-9);              // the drive's limit
+  CHECK(t_in > 0.9);                           // 1 m at most 1 m/s
+  CHECK(t_in < 3.0);
+  CHECK(max_depth < 3.5 + 0.03);               // overshoot under 3 cm
+  CHECK(r.depth() == Approx(3.5).margin(0.01));
+  CHECK(r.ctl.status().mode == Mode::Standby);
+  CHECK(r.ctl.status().faults == 0);
+}
+
+TEST_CASE("LOWER ramps at the transit speed and ends in STANDBY at the depth", "[winch]") {
+  Rig r(sea(0.0), dock_config());
+  r.run(5);
+  REQUIRE(r.ctl.command(cmd(Mode::Lower, 4.0)).accepted);
+  r.run(2.0);
+  CHECK(r.ctl.status().mode == Mode::Lower);
+  CHECK(r.world.winch_line_speed() == Approx(0.3).margin(0.03));  // transit_speed
+  REQUIRE(r.run_until([&] { return r.ctl.status().mode == Mode::Standby; }, 10));
+  r.run(5);
+  CHECK(r.depth() == Approx(4.0).margin(0.02));
+  // RAISE back, and a RAISE that would go deeper is refused with the reason.
+  auto bad = r.ctl.command(cmd(Mode::Raise, 5.0));
+  CHECK_FALSE(bad.accepted);
+  CHECK(bad.reason.find("use LOWER") != std::string::npos);
+  REQUIRE(r.ctl.command(cmd(Mode::Raise, 3.0)).accepted);
+  REQUIRE(r.run_until([&] { return r.ctl.status().mode == Mode::Standby; }, 10));
+  r.run(5);
+  CHECK(r.depth() == Approx(3.0).margin(0.02));
+}
+
+TEST_CASE("STANDBY removes at least 90 % of the platform's heave on a seeded sea", "[winch][heave]") {
+  Rig r(sea(1.25, 6.0, 1), dock_config());
+  r.run(20);
+  double n = 0, h = 0, h2 = 0, e = 0, e2 = 0;
+  r.run(120, [&] {
+    const double heave = r.world.platform_heave(), err = r.depth() - 2.5;
+    n += 1, h += heave, h2 += heave * heave, e += err, e2 += err * err;
+  });
+  const double heave_std = std::sqrt(h2 / n - (h / n) * (h / n));
+  const double resid_std = std::sqrt(e2 / n - (e / n) * (e / n));
+  INFO("heave std " << heave_std << " m, residual std " << resid_std << " m");
+  CHECK(heave_std > 0.2);  // the sea is really there (Hs 1.25 m: about Hs/4)
+  CHECK(resid_std < 0.1 * heave_std);
+  CHECK(r.ctl.status().faults == 0);
+}
+
+TEST_CASE("bad commands are refused with the reason and change nothing", "[winch][limits]") {
+  Rig r(sea(0.0), dock_config());
+  r.run(3);
+  auto deep = r.ctl.command(cmd(Mode::Standby, 9.0));
+  CHECK_FALSE(deep.accepted);
+  CHECK(deep.reason == "target depth 9.00 m is beyond max_depth 8.00 m");
+  CHECK_FALSE(r.ctl.command(cmd(Mode::Lower, 0.2)).accepted);
+  CHECK_FALSE(r.ctl.command(cmd(Mode::Standby, NAN)).accepted);
+  auto unknown = r.ctl.command(cmd(static_cast<Mode>(7), 3.0));
+  CHECK_FALSE(unknown.accepted);
+  CHECK(unknown.reason.find("unknown mode 7") != std::string::npos);
+  auto retrieve = r.ctl.command(cmd(Mode::Retrieve, 0));
+  CHECK_FALSE(retrieve.accepted);
+  CHECK(retrieve.reason.find("latched vehicle") != std::string::npos);
+  r.run(1);
+  CHECK(r.ctl.status().mode == Mode::Standby);
+  CHECK(r.ctl.status().target_depth == 2.5);
+  CHECK(r.ctl.status().fault_text.find("unknown mode 7") == std::string::npos);  // the last refusal only
+  CHECK(r.ctl.status().fault_text.find("latched vehicle") != std::string::npos);
+  // The runtime set-point goes through the same checks.
+  CHECK_FALSE(r.ctl.set_target_depth(8.5).accepted);
+  CHECK(r.ctl.set_target_depth(3.0).accepted);
+  r.run(10);
+  CHECK(r.depth() == Approx(3.0).margin(0.02));
+}
+
+TEST_CASE("the configuration is checked at configure time", "[winch][limits]") {
+  auto msg = [](Config c) {
+    try {
+      WinchController w(c);
+      return std::string();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+  };
+  CHECK(msg(dock_config()).empty());
+  Config c = dock_config();
+  c.limits.max_line_pull = 3000;
+  CHECK(msg(c).find("max_line_pull 3000.0 N must be below the cable_rating 3000.0 N") != std::string::npos);
+  c = dock_config();
+  c.limits.max_payout = 12;
+  CHECK(msg(c).find("max_payout 12.000 m is more than the cable_length 10.000 m") != std::string::npos);
+  c = dock_config();
+  c.limits.pressure_timeout = 0;  // unset
+  CHECK(msg(c).find("pressure_timeout: must be set") != std::string::npos);
+  // Safety limits have no defaults: a missing one is named.
+  try {
+    config_from([](const std::string& n) -> std::optional<double> {
+      if (n == "max_line_pull") return std::nullopt;
+      return 1.0;
+    });
+    FAIL("no error");
+  } catch (const std::invalid_argument& e) {
+    CHECK(std::string(e.what()) == "safety parameter 'max_line_pull' is not set");
+  }
+}
+
+TEST_CASE("a component beyond max_depth is reported and only hauled in", "[winch][limits]") {
+  Config c = dock_config();
+  c.limits.max_depth = 3.0;
+  Rig r(sea(0.0, 6, 1, 3.5), c, Mode::Stop);  // the component hangs at 3.5 m
+  r.run(1);
+  CHECK(r.ctl.status().faults & fault::kOverDepth);
+  CHECK(r.ctl.status().fault_text.find("beyond max_depth 3.00 m") != std::string::npos);
+  REQUIRE(r.ctl.command(cmd(Mode::Standby, 2.8)).accepted);
+  bool paid_out = false;
+  r.run(0.5, [&] { paid_out = paid_out || r.hw.last_drive.line_speed > 0; });
+  REQUIRE(r.run_until([&] { return !(r.ctl.status().faults & fault::kOverDepth); }, 10));
+  CHECK_FALSE(paid_out);
+  r.run(10);
+  CHECK(r.depth() == Approx(2.8).margin(0.02));
+}
+
+TEST_CASE("the payout never passes max_payout, even when the heave asks for more", "[winch][limits]") {
+  Config c = dock_config();
+  c.limits.max_payout = 3.0, c.limits.max_depth = 3.0;
+  Rig r(sea(1.25, 6.0, 2), c, Mode::Standby, 2.9);  // holding 2.9 m needs up to ~3.5 m of line
+  double max_payout = 0;
+  bool limited = false;
+  r.run(120, [&] {
+    max_payout = std::max(max_payout, r.world.payout());
+    limited = limited || r.depth() < 2.9 - 0.1;  // it gives way instead
+  });
+  CHECK(max_payout <= 3.0 + 0.002);
+  CHECK(limited);
+  // Beyond the limit (a cable that slipped on the drum): reported, hauling only.
+  Config c2 = dock_config();
+  c2.limits.max_payout = 3.2, c2.limits.max_depth = 3.0;
+  Rig over(sea(0.0, 6, 1, 3.4), c2, Mode::Stop);
+  over.run(0.5);
+  CHECK(over.ctl.status().faults & fault::kOverPayout);
+  REQUIRE(over.ctl.command(cmd(Mode::Standby, 2.5)).accepted);
+  bool paid_out = false;
+  REQUIRE(over.run_until([&] {
+    paid_out = paid_out || over.hw.last_drive.line_speed > 0;
+    return !(over.ctl.status().faults & fault::kOverPayout);
+  }, 5));
+  CHECK_FALSE(paid_out);
+}
+
+TEST_CASE("an overload stops hauling", "[winch][limits]") {
+  Config c = dock_config();
+  c.limits.max_line_pull = 75;  // 60 N hanging; hauling at 2 m/s^2 adds 24 N
+  Rig r(sea(0.0), c);
+  r.run(5);
+  REQUIRE(r.ctl.command(cmd(Mode::Standby, 1.5)).accepted);
+  bool seen = false, hauled_in_overload = false;
+  double max_pull = 0, prev = 0;
+  r.run(10, [&] {
+    const bool ov = r.ctl.status().faults & fault::kOverload;
+    seen = seen || ov;
+    // The step that reports the overload must not haul harder than the one before.
+    if (ov && r.hw.last_drive.line_speed < prev - 1e-12) hauled_in_overload = true;
+    prev = r.hw.last_drive.line_speed;
+    max_pull = std::max(max_pull, r.world.line_pull());
+  });
+  CHECK(seen);
+  CHECK_FALSE(hauled_in_overload);
+  CHECK(max_pull < 85);
+}
+
+TEST_CASE("a slack line stops paying out", "[winch][limits]") {
+  Config c = dock_config();
+  c.limits.min_line_pull = 45;  // paying out at 2 m/s^2 leaves 36 N
+  c.slack_confirm_s = 0.05;
+  Rig r(sea(0.0), c);
+  r.run(5);
+  REQUIRE(r.ctl.command(cmd(Mode::Standby, 4.0)).accepted);
+  bool seen = false, paid_out_in_slack = false;
+  std::string text;
+  double prev = 0;
+  r.run(10, [&] {
+    const bool sl = r.ctl.status().faults & fault::kSlack;
+    if (sl && !seen) text = r.ctl.status().fault_text;
+    seen = seen || sl;
+    // The step that reports slack must not pay out faster than the one before.
+    if (sl && r.hw.last_drive.line_speed > prev + 1e-12) paid_out_in_slack = true;
+    prev = r.hw.last_drive.line_speed;
+  });
+  CHECK(seen);
+  CHECK(text.find("slack line") != std::string::npos);
+  CHECK_FALSE(paid_out_in_slack);
+}
+
+TEST_CASE("the kill switch stops the drum within 100 ms and holds it until a new command", "[winch][kill]") {
+  Rig r(sea(1.25, 6.0, 3), dock_config());
+  r.run(30);
+  REQUIRE(r.run_until([&] { return std::abs(r.world.winch_line_speed()) > 0.4; }, 60));
+  const bool magnet = r.world.magnet_on();
+  r.hw.kill_switch = true;
+  const double t_kill = r.world.time();
+  REQUIRE(r.run_until([&] { return r.world.winch_line_speed() == 0.0; }, 1.0));
+  CHECK((r.world.time() - t_kill) * 1e3 <= 100.0);
+  const auto& st = r.ctl.status();
+  CHECK(st.faults & fault::kKill);
+  CHECK(st.mode == Mode::Stop);
+  CHECK(st.brake_on);
+  CHECK_FALSE(r.hw.last_drive.beacon_on);       // a stopped dock does not call vehicles in
+  CHECK(r.hw.last_drive.magnet_on == magnet);   // a latched vehicle is not dropped
+  CHECK(r.hw.last_drive.line_speed == 0.0);
+  auto refused = r.ctl.command(cmd(Mode::Standby, 2.5));
+  CHECK_FALSE(refused.accepted);
+  CHECK(refused.reason == "the kill switch is engaged");
+  // Released: the drum stays braked until someone commands it again.
+  r.hw.kill_switch = false;
+  r.run(2);
+  CHECK(r.ctl.status().brake_on);
+  CHECK(r.ctl.status().mode == Mode::Stop);
+  CHECK(r.world.winch_line_speed() == 0.0);
+  REQUIRE(r.ctl.command(cmd(Mode::Standby, 2.5)).accepted);
+  r.run(1);
+  CHECK_FALSE(r.ctl.status().brake_on);
+  CHECK(r.ctl.status().faults == 0);
+}
+
+TEST_CASE("stale component pressure sets the brake and reports it; fresh data resumes the hold", "[winch][stale]") {
+  Rig r(sea(0.5, 6.0, 4), dock_config());
+  r.run(20);
+  r.hw.pressure_dropout = true;
+  const double t0 = r.world.time();
+  REQUIRE(r.run_until([&] { return (r.ctl.status().faults & fault::kStalePressure) != 0; }, 2));
+  CHECK(r.world.time() - t0 == Approx(0.5).margin(0.11));  // pressure_timeout after the last sample
+  CHECK(r.ctl.status().brake_on);
+  CHECK(r.ctl.status().fault_text.find("component pressure") != std::string::npos);
+  r.run(0.2);
+  CHECK(r.world.winch_line_speed() == 0.0);
+  r.hw.pressure_dropout = false;
+  REQUIRE(r.run_until([&] { return r.ctl.status().faults == 0; }, 1));
+  CHECK_FALSE(r.ctl.status().brake_on);
+  CHECK(r.ctl.status().mode == Mode::Standby);
+  r.run(10);
+  CHECK(std::abs(r.depth() - 2.5) < 0.05);
+}
+
+TEST_CASE("lost winch feedback sets the brake and keeps what it last reported", "[winch][stale]") {
+  Rig r(sea(0.5, 6.0, 5), dock_config());
+  r.hw.wet = {"floater_port"};
+  r.run(10);
+  CHECK(r.ctl.status().faults == fault::kLeak);
+  r.hw.feedback_dropout = true;
+  REQUIRE(r.run_until([&] { return r.ctl.status().brake_on; }, 1));
+  CHECK_FALSE(r.ctl.status().feedback_ok);
+  CHECK(r.ctl.status().faults & fault::kLeak);  // not confirmed dry
+  CHECK(r.ctl.status().fault_text.find("winch feedback") != std::string::npos);
+  r.hw.feedback_dropout = false;
+  REQUIRE(r.run_until([&] { return !r.ctl.status().brake_on; }, 1));
+}
+
+TEST_CASE("a latched vehicle is lifted to the protected position on its own", "[winch][retrieve]") {
+  auto sc = sea(0.0);
+  sc.current_ne = {0, 0}, sc.turbulence = 0;
+  sc.vehicle_start = {0, 0, 4.0};
+  Config c = dock_config();
+  c.auto_retrieve = true;
+  Rig r(sc, c);
+  REQUIRE(r.ctl.command(cmd(Mode::Standby, 2.5, true, true)).accepted);
+  // The vehicle hovers up to the magnet (as in the paper's MISSION_COMPLETE state).
+  auto hold_under_magnet = [&] {
+    sim::Setpoint sp;
+    Eigen::Vector3d p = r.world.component_position();
+    sp.value = {p.x(), p.y(), p.z() + r.world.geometry().magnet_z - r.world.vehicle_params().latch_plate.z(), 0};
+    sp.max_speed = 0.2;
+    r.world.set_setpoint(sp);
+  };
+  REQUIRE(r.run_until([&] {
+    hold_under_magnet();
+    return r.world.latched();
+  }, 60));
+  REQUIRE(r.run_until([&] { return r.ctl.status().mode == Mode::Retrieve; }, 3));
+  CHECK(r.ctl.status().latched);
+  REQUIRE(r.run_until([&] { return r.ctl.status().parked; }, 30));
+  CHECK(r.world.payout() == Approx(0.8).margin(0.02));
+  CHECK(r.ctl.status().brake_on);
+  CHECK(r.world.latched());
+}
