@@ -1,0 +1,293 @@
+// The MCAP writer, reader and recovery, on files in a temporary folder (no DDS).
+#include <catch2/catch.hpp>
+
+#include <cstring>
+#include <fstream>
+#include <random>
+
+#include "dockline/recorder/mcap.hpp"
+#include "test_support.hpp"
+
+using namespace dockline::recorder::mcap;
+using dockline::testing::TempDir;
+
+namespace {
+
+struct Msg {
+  uint16_t ch;
+  uint32_t seq;
+  uint64_t log, pub;
+  std::vector<uint8_t> data;
+};
+
+std::vector<uint8_t> payload(std::mt19937& rng, std::size_t n) {
+  std::vector<uint8_t> v(n);
+  // Compressible but not trivial: runs of random bytes.
+  for (std::size_t i = 0; i < n; ++i) v[i] = static_cast<uint8_t>((i / 7) ^ (rng() & 0x3));
+  return v;
+}
+
+// Three channels on two schemas; sizes from a few bytes to over a chunk; seeded.
+std::vector<Msg> write_file(const std::string& path, Compression c, std::size_t chunk_size, int n = 300,
+                            bool shuffle_times = false) {
+  std::mt19937 rng(42);
+  WriterOptions o;
+  o.compression = c;
+  o.chunk_size = chunk_size;
+  Writer w(path, o);
+  uint16_t s1 = w.add_schema("pkg::A_", "omgidl", "module pkg { struct A_ { long x; }; };");
+  uint16_t s2 = w.add_schema("pkg::B_", "omgidl", "module pkg { struct B_ { string s; }; };");
+  uint16_t a = w.add_channel(s1, "/a", "cdr", {{"qos", "reliable volatile keep_last(10)"}});
+  uint16_t b = w.add_channel(s2, "/b", "cdr");
+  uint16_t cc = w.add_channel(s1, "/c", "cdr", {{"k", "v"}});
+  std::vector<Msg> msgs;
+  for (int i = 0; i < n; ++i) {
+    uint16_t ch = i % 3 == 0 ? a : i % 3 == 1 ? b : cc;
+    std::size_t size = i % 50 == 49 ? chunk_size + 1000 : 1 + rng() % 3000;
+    uint64_t t = 1'000'000'000ull + static_cast<uint64_t>(i) * 1'000'000;
+    if (shuffle_times && i % 10 == 5) t -= 40'000'000;  // late arrivals, earlier than the chunk before
+    msgs.push_back({ch, static_cast<uint32_t>(i), t, t + 7, payload(rng, size)});
+    w.write(ch, msgs.back().seq, msgs.back().log, msgs.back().pub, msgs.back().data);
+  }
+  w.close();
+  return msgs;
+}
+
+std::vector<Msg> read_all(const Reader& r, const ReadOptions& o = {}) {
+  std::vector<Msg> out;
+  r.for_each(o, [&](const MessageView& m) {
+    out.push_back({m.channel->id, m.sequence, m.log_time, m.publish_time, {m.data.begin(), m.data.end()}});
+    return true;
+  });
+  return out;
+}
+
+std::string slurp(const std::string& p) {
+  std::ifstream f(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(f), {});
+}
+void spit(const std::string& p, const std::string& s) {
+  std::ofstream f(p, std::ios::binary | std::ios::trunc);
+  f.write(s.data(), static_cast<std::streamsize>(s.size()));
+}
+
+}  // namespace
+
+TEST_CASE("every compression mode round-trips messages, channels and schemas", "[mcap]") {
+  TempDir d;
+  for (auto c : {Compression::None, Compression::Zstd, Compression::Lz4}) {
+    std::string path = d.path() + "/rt_" + std::to_string(static_cast<int>(c)) + ".mcap";
+    auto msgs = write_file(path, c, 64 * 1024);
+    Reader r(path);
+    CHECK(r.has_summary());
+    REQUIRE(r.schemas().size() == 2);
+    CHECK(r.schemas().at(1).name == "pkg::A_");
+    CHECK(r.schemas().at(2).data == "module pkg { struct B_ { string s; }; };");
+    REQUIRE(r.channels().size() == 3);
+    CHECK(r.channel("/a")->metadata.at("qos") == "reliable volatile keep_last(10)");
+    CHECK(r.channel("/c")->schema_id == 1);
+    CHECK(r.channel("/nope") == nullptr);
+    auto got = read_all(r);
+    REQUIRE(got.size() == msgs.size());
+    for (std::size_t i = 0; i < msgs.size(); ++i) {
+      CHECK(got[i].ch == msgs[i].ch);
+      CHECK(got[i].seq == msgs[i].seq);
+      CHECK(got[i].log == msgs[i].log);
+      CHECK(got[i].pub == msgs[i].pub);
+      CHECK(got[i].data == msgs[i].data);
+    }
+    for (auto& ch : r.chunks()) CHECK(ch.compression == compression_name(c));
+  }
+}
+
+TEST_CASE("the summary's statistics and chunk indexes describe the file", "[mcap]") {
+  TempDir d;
+  std::string path = d.path() + "/s.mcap";
+  auto msgs = write_file(path, Compression::Zstd, 32 * 1024);
+  Reader r(path);
+  auto& st = r.statistics();
+  CHECK(st.message_count == msgs.size());
+  CHECK(st.schema_count == 2);
+  CHECK(st.channel_count == 3);
+  CHECK(st.message_start_time == msgs.front().log);
+  CHECK(st.message_end_time == msgs.back().log);
+  CHECK(st.channel_message_counts.at(1) == 100);
+  CHECK(st.channel_message_counts.at(2) == 100);
+  CHECK(st.chunk_count == r.chunks().size());
+  CHECK(r.chunks().size() > 10);
+  std::string bytes = slurp(path);
+  uint64_t prev_end = 0;
+  for (auto& c : r.chunks()) {
+    REQUIRE(c.offset + c.length <= bytes.size());
+    CHECK(static_cast<uint8_t>(bytes[c.offset]) == 0x06);  // a Chunk record starts there
+    uint64_t len;
+    std::memcpy(&len, bytes.data() + c.offset + 1, 8);
+    CHECK(len + 9 == c.length);
+    CHECK(c.offset >= prev_end);
+    CHECK(static_cast<uint8_t>(bytes[c.offset + c.length]) == 0x07);  // its message indexes follow
+    prev_end = c.offset + c.length;
+  }
+  CHECK(bytes.substr(0, 8) == std::string("\x89MCAP0\r\n", 8));
+  CHECK(bytes.substr(bytes.size() - 8) == std::string("\x89MCAP0\r\n", 8));
+}
+
+TEST_CASE("messages come in log-time order across chunks, filtered by topic and time", "[mcap]") {
+  TempDir d;
+  std::string path = d.path() + "/o.mcap";
+  auto msgs = write_file(path, Compression::Lz4, 16 * 1024, 300, true);
+  Reader r(path);
+  auto got = read_all(r);
+  REQUIRE(got.size() == msgs.size());
+  for (std::size_t i = 1; i < got.size(); ++i) CHECK(got[i - 1].log <= got[i].log);
+  ReadOptions o;
+  o.topics = {"/b"};
+  o.start_ns = 1'100'000'000;
+  o.end_ns = 1'200'000'000;
+  auto some = read_all(r, o);
+  std::size_t want = 0;
+  for (auto& m : msgs) want += m.ch == 2 && m.log >= *o.start_ns && m.log < *o.end_ns;
+  CHECK(some.size() == want);
+  CHECK(want > 10);
+  for (auto& m : some) {
+    CHECK(m.ch == 2);
+    CHECK(m.log >= *o.start_ns);
+    CHECK(m.log < *o.end_ns);
+  }
+  int n = 0;
+  r.for_each([&](const MessageView&) { return ++n < 5; });
+  CHECK(n == 5);
+}
+
+TEST_CASE("a file cut at any point is recovered up to its last complete chunk", "[mcap][recover]") {
+  TempDir d;
+  std::string path = d.path() + "/full.mcap";
+  auto msgs = write_file(path, Compression::Zstd, 8 * 1024, 200);
+  std::string bytes = slurp(path);
+  Reader full(path);
+  std::vector<ChunkInfo> chunks = full.chunks();
+  REQUIRE(chunks.size() > 10);
+  uint64_t data_end = chunks.back().offset + chunks.back().length;
+  std::mt19937 rng(7);
+  std::vector<uint64_t> cuts = {9, 20, chunks.front().offset, chunks.front().offset + 1, data_end, bytes.size() - 1};
+  for (auto& c : chunks) cuts.push_back(c.offset + c.length), cuts.push_back(c.offset + c.length / 2);
+  for (int i = 0; i < 60; ++i) cuts.push_back(rng() % bytes.size());
+  uint64_t previous = 0;
+  std::sort(cuts.begin(), cuts.end());
+  for (uint64_t cut : cuts) {
+    CAPTURE(cut);
+    std::string in = d.path() + "/cut.mcap", out = d.path() + "/rec.mcap";
+    spit(in, bytes.substr(0, cut));
+    // The last complete chunk before the cut bounds what can be recovered.
+    uint64_t last_time = 0;
+    bool any = false;
+    for (auto& c : chunks)
+      if (c.offset + c.length <= cut) last_time = c.message_end_time, any = true;
+    std::size_t want = 0;
+    for (auto& m : msgs) want += any && m.log <= last_time;
+    uint64_t header_len;
+    std::memcpy(&header_len, bytes.data() + 9, 8);
+    if (cut < 8 + 9 + header_len) {
+      CHECK_THROWS_AS(recover(in, out), FormatError);  // not even a complete header: not MCAP
+      continue;
+    }
+    auto res = recover(in, out);
+    CHECK(res.messages == want);
+    Reader r(out);
+    CHECK(r.has_summary());
+    auto got = read_all(r);
+    REQUIRE(got.size() == want);
+    for (std::size_t i = 0; i < got.size(); ++i) {
+      CHECK(got[i].data == msgs[i].data);
+      CHECK(got[i].log == msgs[i].log);
+    }
+    if (want) CHECK(r.channel("/a") != nullptr);
+    CHECK(want >= previous);
+    previous = want;
+    // The strict reader refuses a partial record, naming the file and an offset.
+    if (cut < data_end && res.valid_until < cut) {
+      try {
+        Reader strict(in);
+        (void)read_all(strict);
+        FAIL("a cut-off file was read without error");
+      } catch (const FormatError& e) {
+        CHECK(std::string(e.what()).find(in) == 0);
+        CHECK(e.offset() <= cut);
+      }
+    }
+  }
+}
+
+TEST_CASE("corrupt and non-MCAP files give an error naming the file, offset and what", "[mcap][corrupt]") {
+  TempDir d;
+  std::string text = d.write("notes.mcap", "this is not a recording\n");
+  try {
+    Reader r(text);
+    FAIL("read a text file");
+  } catch (const FormatError& e) {
+    CHECK(e.offset() == 0);
+    CHECK(std::string(e.what()).find("not an MCAP file") != std::string::npos);
+    CHECK(std::string(e.what()).find(text) == 0);
+  }
+  std::string empty = d.write("empty.mcap", "");
+  CHECK_THROWS_AS(Reader(empty), FormatError);
+  CHECK_THROWS_AS(recover(empty, d.path() + "/x.mcap"), FormatError);
+
+  std::string path = d.path() + "/good.mcap";
+  write_file(path, Compression::None, 8 * 1024, 100);
+  std::string bytes = slurp(path);
+  Reader good(path);
+  auto chunk = good.chunks().at(3);
+
+  // A flipped payload byte inside a chunk: its CRC no longer matches.
+  std::string bad = bytes;
+  bad[chunk.offset + chunk.length - 10] ^= 0x5a;
+  spit(d.path() + "/crc.mcap", bad);
+  Reader r1(d.path() + "/crc.mcap");
+  try {
+    (void)read_all(r1);
+    FAIL("corrupt chunk read");
+  } catch (const FormatError& e) {
+    CHECK(e.offset() == chunk.offset);
+    CHECK(std::string(e.what()).find("CRC") != std::string::npos);
+  }
+  auto res = recover(d.path() + "/crc.mcap", d.path() + "/crc_rec.mcap");
+  CHECK(res.chunks == 3);
+  CHECK(res.stopped_because.find("CRC") != std::string::npos);
+
+  // A record length pointing past the end of the file.
+  bad = bytes;
+  uint64_t huge = 1ull << 40;
+  std::memcpy(bad.data() + chunk.offset + 1, &huge, 8);
+  spit(d.path() + "/len.mcap", bad);
+  Reader r2(d.path() + "/len.mcap");  // the summary still indexes it
+  CHECK_THROWS_AS(read_all(r2), FormatError);
+
+  // A flipped byte in the summary.
+  bad = bytes;
+  bad[bytes.size() - 8 - 29 - 20] ^= 0x01;
+  spit(d.path() + "/sum.mcap", bad);
+  try {
+    Reader r3(d.path() + "/sum.mcap");
+    FAIL("corrupt summary accepted");
+  } catch (const FormatError& e) {
+    CHECK(std::string(e.what()).find("summary") != std::string::npos);
+  }
+}
+
+TEST_CASE("a file without a summary is read by a linear scan", "[mcap]") {
+  TempDir d;
+  std::string path = d.path() + "/f.mcap";
+  auto msgs = write_file(path, Compression::Zstd, 16 * 1024, 90);
+  std::string bytes = slurp(path);
+  Reader full(path);
+  uint64_t end = full.chunks().back().offset + full.chunks().back().length;
+  // Cut right after the last chunk's message indexes: a clean record boundary.
+  std::size_t cut = bytes.find(std::string("\x0f\x04\x00\x00\x00\x00\x00\x00\x00", 9), end);
+  REQUIRE(cut != std::string::npos);
+  spit(d.path() + "/nosum.mcap", bytes.substr(0, cut));
+  Reader r(d.path() + "/nosum.mcap");
+  CHECK_FALSE(r.has_summary());
+  CHECK(r.statistics().message_count == msgs.size());
+  CHECK(r.channels().size() == 3);
+  CHECK(read_all(r).size() == msgs.size());
+}

@@ -1,0 +1,529 @@
+// record, bag info/recover, play and bench record: MCAP recordings of DDS topics
+// (CDR payloads as received, omgidl schemas), built on dockline/recorder.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <climits>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <thread>
+
+#include "cli.hpp"
+#include "dockline/core/error.hpp"
+#include "dockline/core/names.hpp"
+#include "dockline/core/pubsub.hpp"
+#include "dockline/core/runtime.hpp"
+#include "dockline/recorder/mcap.hpp"
+#include "dockline/recorder/raw_cdr.hpp"
+#include "dockline/recorder/recorder.hpp"
+#include "dockline/reflect.hpp"
+#include "dockline/topics.hpp"
+
+namespace dockline::cli {
+
+namespace {
+
+namespace mcap = recorder::mcap;
+
+std::atomic<bool> g_stop{false};
+void on_stop(int) { g_stop = true; }
+void catch_stop() {
+  signal(SIGINT, on_stop);
+  signal(SIGTERM, on_stop);
+}
+
+std::string ros_name(const std::string& t) {
+  if (t.starts_with("rt/")) return from_dds_topic(t);
+  return t.starts_with("/") ? t : "/" + t;
+}
+
+// "--topics a b c": the values up to the next option.
+std::vector<std::string> list_option(Args& a, const std::string& name) {
+  auto& r = a.rest();
+  std::vector<std::string> out;
+  auto it = std::find(r.begin(), r.end(), name);
+  if (it == r.end()) return out;
+  auto end = it + 1;
+  while (end != r.end() && !end->starts_with("--")) out.push_back(*end++);
+  if (out.empty()) throw Error(name + " needs at least one value");
+  r.erase(it, end);
+  return out;
+}
+
+double seconds(uint64_t ns) { return static_cast<double>(ns) * 1e-9; }
+
+std::string self_exe() {
+  char buf[PATH_MAX];
+  ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  buf[n > 0 ? n : 0] = 0;
+  return buf;
+}
+
+}  // namespace
+
+// ---- record --------------------------------------------------------------------
+
+int cmd_record(Args a) {
+  auto out = a.option("-o", "--output");
+  bool all = a.flag("--all");
+  double duration = a.number("--duration", 0, 0, 1e7);
+  double split_mb = a.number("--split-size", 0, 0, 1e7);
+  std::string comp = a.option("--compression").value_or("zstd");
+  a.no_more_options();
+  if (!out) throw Error("usage: dockline record -o FILE.mcap [TOPIC ... | --all] [--duration S] [--split-size MB] [--compression zstd|lz4|none]");
+  if (all == !a.rest().empty()) throw Error("record: name topics or give --all (not both)");
+  recorder::RecordOptions o;
+  o.path = *out;
+  for (auto& t : a.rest()) o.topics.push_back(ros_name(t));
+  o.compression = mcap::parse_compression(comp);
+  o.split_bytes = static_cast<uint64_t>(split_mb * 1e6);
+  o.include_local = false;  // this process publishes nothing worth recording
+  init_runtime("record");
+  catch_stop();
+  Executor exec("record", Runtime::get().clock());
+  recorder::Recording rec(
+      o, exec, [](const std::string& w) { std::fprintf(stderr, "warning: %s\n", w.c_str()); },
+      [](const std::string& i) {
+        std::printf("%s\n", i.c_str());
+        std::fflush(stdout);
+      });
+  exec.start_thread();
+  std::printf("recording into %s (%s); Ctrl-C to stop\n", o.path.c_str(), comp.c_str());
+  std::fflush(stdout);
+  int64_t end = duration > 0 ? Clock::steady_ns() + static_cast<int64_t>(duration * 1e9) : INT64_MAX;
+  while (!g_stop && Clock::steady_ns() < end) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  exec.stop();
+  rec.close();
+  uint64_t total = 0, lost = 0;
+  for (auto& s : rec.stats()) {
+    std::printf("  %s  [%s]  messages=%llu bytes=%llu lost=%llu\n", s.topic.c_str(), s.type.c_str(),
+                (unsigned long long)s.messages, (unsigned long long)s.bytes, (unsigned long long)s.lost);
+    total += s.messages;
+    lost += s.lost;
+  }
+  auto files = rec.files();
+  std::string names;
+  for (auto& f : files) names += (names.empty() ? "" : ", ") + f;
+  std::printf("recorded messages=%llu topics=%zu lost=%llu files=%s\n", (unsigned long long)total, rec.stats().size(),
+              (unsigned long long)lost, names.c_str());
+  return 0;
+}
+
+// ---- bag -----------------------------------------------------------------------
+
+int cmd_bag(Args a) {
+  if (a.rest().empty()) throw Error("usage: dockline bag info FILE | bag recover FILE [-o OUT]");
+  std::string sub = a.rest()[0];
+  a.rest().erase(a.rest().begin());
+  if (sub == "info") {
+    a.no_more_options();
+    if (a.rest().size() != 1) throw Error("usage: dockline bag info FILE");
+    mcap::Reader r(a.rest()[0]);
+    auto& st = r.statistics();
+    std::set<std::string> comps;
+    uint64_t csize = 0, usize = 0;
+    for (auto& c : r.chunks()) {
+      comps.insert(c.compression.empty() ? "none" : c.compression);
+      csize += c.compressed_size;
+      usize += c.uncompressed_size;
+    }
+    std::string comp;
+    for (auto& c : comps) comp += (comp.empty() ? "" : ",") + c;
+    double dur = st.message_count ? seconds(st.message_end_time - st.message_start_time) : 0;
+    std::printf("file:         %s\n", r.path().c_str());
+    std::printf("size:         %llu bytes (%.1f MB)\n", (unsigned long long)r.file_size(), static_cast<double>(r.file_size()) / 1e6);
+    std::printf("summary:      %s\n", r.has_summary() ? "yes (indexed)" : "no (read by a linear scan)");
+    std::printf("duration:     %.3f s\n", dur);
+    std::printf("start:        %.9f\nend:          %.9f\n", seconds(st.message_start_time), seconds(st.message_end_time));
+    std::printf("messages:     %llu\n", (unsigned long long)st.message_count);
+    std::printf("chunks:       %u\n", st.chunk_count);
+    std::printf("compression:  %s (%.1f MB in chunks, %.1f MB uncompressed)\n", comp.empty() ? "none" : comp.c_str(),
+                static_cast<double>(csize) / 1e6, static_cast<double>(usize) / 1e6);
+    std::printf("topics:       %zu\n", r.channels().size());
+    for (auto& [id, c] : r.channels()) {
+      auto* s = r.schema_of(c);
+      uint64_t n = st.channel_message_counts.count(id) ? st.channel_message_counts.at(id) : 0;
+      double rate = dur > 0 ? static_cast<double>(n) / dur : 0;
+      auto q = c.metadata.find("qos");
+      std::printf("  %s  [%s]  count=%llu  rate=%.2f Hz  encoding=%s  qos=%s\n", c.topic.c_str(),
+                  s ? s->name.c_str() : "?", (unsigned long long)n, rate, c.message_encoding.c_str(),
+                  q != c.metadata.end() ? q->second.c_str() : "?");
+    }
+    return 0;
+  }
+  if (sub == "recover") {
+    auto out = a.option("-o", "--output");
+    a.no_more_options();
+    if (a.rest().size() != 1) throw Error("usage: dockline bag recover FILE [-o OUT]");
+    std::string in = a.rest()[0];
+    std::string dst = out.value_or(std::filesystem::path(in).replace_extension("").string() + ".recovered.mcap");
+    if (std::filesystem::exists(dst) && std::filesystem::equivalent(in, dst))
+      throw Error("recover: output " + dst + " is the input file");
+    auto res = mcap::recover(in, dst);
+    if (!res.stopped_because.empty()) std::printf("stopped at: %s\n", res.stopped_because.c_str());
+    std::printf("recovered chunks=%llu messages=%llu valid_bytes=%llu of %llu into %s\n", (unsigned long long)res.chunks,
+                (unsigned long long)res.messages, (unsigned long long)res.valid_until,
+                (unsigned long long)std::filesystem::file_size(in), dst.c_str());
+    return 0;
+  }
+  throw Error("unknown bag command '" + sub + "' (info, recover)");
+}
+
+// ---- play ----------------------------------------------------------------------
+
+namespace {
+
+QosSpec qos_from_metadata(const mcap::Channel& c) {
+  QosSpec q{QosProfile::ReliableState, 0};
+  if (auto it = c.metadata.find("qos_profile"); it != c.metadata.end()) parse_profile(it->second, &q.profile);
+  if (auto it = c.metadata.find("qos_depth"); it != c.metadata.end()) q.depth = std::max(0, std::atoi(it->second.c_str()));
+  return q;
+}
+
+void progress(double done_s, double total_s, uint64_t n) {
+  const int w = 40;
+  double f = total_s > 0 ? std::clamp(done_s / total_s, 0.0, 1.0) : 1.0;
+  int k = static_cast<int>(f * w);
+  std::fprintf(stderr, "\r[%.*s%*s] %6.1f / %.1f s  %llu msgs", k, "========================================", w - k, "",
+               done_s, total_s, (unsigned long long)n);
+}
+
+}  // namespace
+
+int cmd_play(Args a) {
+  double rate = a.number("--rate", 1.0, 1e-3, 1e3);
+  bool loop = a.flag("--loop");
+  auto topics = list_option(a, "--topics");
+  double start = a.number("--start", 0, 0, 1e9);
+  double duration = a.number("--duration", 0, 0, 1e9);
+  double wait = a.number("--wait-for-readers", 0, 0, 3600);
+  bool quiet = a.flag("--no-progress");
+  a.no_more_options();
+  if (a.rest().size() != 1)
+    throw Error("usage: dockline play FILE.mcap [--rate R] [--loop] [--topics T ...] [--start S] [--duration S] [--wait-for-readers S]");
+  mcap::Reader r(a.rest()[0]);
+  for (auto& t : topics) t = ros_name(t);
+  init_runtime("play");
+  catch_stop();
+  std::map<uint16_t, std::unique_ptr<recorder::RawWriter>> writers;
+  std::string clock_topic = topics::kClock.name;
+  for (auto& [id, c] : r.channels()) {
+    if (!topics.empty() && std::find(topics.begin(), topics.end(), c.topic) == topics.end()) continue;
+    if (c.topic == clock_topic) continue;  // we publish our own clock from the log time
+    auto* s = r.schema_of(c);
+    auto it = c.metadata.find("dds_type");
+    const reflect::TypeInfo* t = reflect::find_type(it != c.metadata.end() ? it->second : (s ? s->name : ""));
+    if (!t || c.message_encoding != "cdr") {
+      std::fprintf(stderr, "warning: %s: type %s (encoding %s) is not a dockline type: not played\n", c.topic.c_str(),
+                   s ? s->name.c_str() : "?", c.message_encoding.c_str());
+      continue;
+    }
+    writers[id] = std::make_unique<recorder::RawWriter>(c.topic, t->desc, qos_from_metadata(c));
+  }
+  if (writers.empty()) throw Error(r.path() + ": nothing to play");
+  Publisher<topics::m::Clock> clock(clock_topic, topics::kClock.qos);
+  if (wait > 0)
+    for (auto& [id, w] : writers)
+      if (!w->wait_for_readers(1, wait))
+        std::fprintf(stderr, "warning: %s: no reader after %.0f s\n", r.channels().at(id).topic.c_str(), wait);
+  auto& st = r.statistics();
+  mcap::ReadOptions ro;
+  ro.topics = topics;
+  uint64_t t0 = st.message_start_time + static_cast<uint64_t>(start * 1e9);
+  ro.start_ns = t0;
+  if (duration > 0) ro.end_ns = t0 + static_cast<uint64_t>(duration * 1e9);
+  uint64_t t_end = ro.end_ns ? std::min(*ro.end_ns, st.message_end_time) : st.message_end_time;
+  double total_s = t_end > t0 ? seconds(t_end - t0) : 0;
+  bool bar = !quiet && isatty(2);
+  uint64_t played = 0, failed = 0;
+  auto publish_clock = [&](uint64_t t) {
+    auto m = make_msg<topics::m::Clock>();
+    m->time_ns = static_cast<int64_t>(t);
+    m->rate = rate;
+    clock.publish(m);
+  };
+  do {
+    int64_t wall0 = Clock::steady_ns();
+    int64_t last_bar = 0;
+    r.for_each(ro, [&](const mcap::MessageView& m) {
+      auto w = writers.find(m.channel->id);
+      if (w == writers.end()) return true;
+      int64_t due = wall0 + static_cast<int64_t>(static_cast<double>(m.log_time - t0) / rate);
+      // Between messages the clock keeps ticking (10 ms of wall time), so sim-time
+      // timers of listening components fire on recorded time.
+      while (!g_stop) {
+        int64_t now = Clock::steady_ns();
+        if (now >= due) break;
+        publish_clock(t0 + static_cast<uint64_t>(static_cast<double>(now - wall0) * rate));
+        std::this_thread::sleep_for(std::chrono::nanoseconds(std::min<int64_t>(due - now, 10'000'000)));
+      }
+      if (g_stop) return false;
+      publish_clock(m.log_time);
+      if (w->second->write(m.data)) ++played;
+      else ++failed;
+      if (bar && Clock::steady_ns() - last_bar > 100'000'000) {
+        last_bar = Clock::steady_ns();
+        progress(seconds(m.log_time - t0), total_s, played);
+      }
+      return true;
+    });
+    if (bar) {
+      progress(total_s, total_s, played);
+      std::fputc('\n', stderr);
+    }
+  } while (loop && !g_stop);
+  std::printf("played messages=%llu failed=%llu topics=%zu\n", (unsigned long long)played, (unsigned long long)failed,
+              writers.size());
+  return failed ? 1 : 0;
+}
+
+// ---- bench record ----------------------------------------------------------------
+
+namespace {
+
+using Image = topics::m::Image;
+using Sonar = topics::m::SonarImage;
+constexpr uint32_t kCamW = 3384, kCamH = 2710;  // 9,170,640 bytes mono8
+
+template <class T>
+class Pool {
+ public:
+  explicit Pool(std::vector<std::shared_ptr<T>> m) : msgs_(std::move(m)) {}
+  std::shared_ptr<T> next() {
+    while (true) {
+      for (auto& m : msgs_)
+        if (m.use_count() == 1) return m;
+      std::this_thread::yield();
+    }
+  }
+
+ private:
+  std::vector<std::shared_ptr<T>> msgs_;
+};
+
+std::shared_ptr<Image> camera_frame(int k) {
+  auto m = make_msg<Image>();
+  set_string(m->header.frame_id, "camera");
+  set_string(m->encoding, "mono8");
+  m->width = kCamW;
+  m->height = kCamH;
+  m->step = kCamW;
+  auto* d = seq_resize(m->data, static_cast<std::size_t>(kCamW) * kCamH);
+  for (std::size_t i = 0; i < m->data._length; i += 64) d[i] = static_cast<uint8_t>(i / 64 + k);
+  return m;
+}
+
+std::shared_ptr<Sonar> sonar_ping() {
+  auto m = make_msg<Sonar>();
+  set_string(m->header.frame_id, "fls");
+  m->n_beams = 512;
+  m->n_bins = 500;
+  std::vector<float> az(512), rg(500);
+  for (int i = 0; i < 512; ++i) az[i] = static_cast<float>(-0.65 + 1.3 * i / 511);
+  for (int i = 0; i < 500; ++i) rg[i] = static_cast<float>(0.5 + 0.1 * i);
+  seq_assign(m->beam_azimuths, std::span<const float>(az));
+  seq_assign(m->ranges, std::span<const float>(rg));
+  auto* d = seq_resize(m->data, 512 * 500);
+  for (int i = 0; i < 512 * 500; ++i) d[i] = static_cast<uint8_t>(i * 7);
+  return m;
+}
+
+// The source process: camera at `cam_hz` and sonar at `sonar_hz` for `duration` s
+// (cam_hz 0: camera frames back to back, no sonar). Prints what it sent.
+int run_source(const std::string& ns, double duration, double cam_hz, double sonar_hz) {
+  init_runtime("bench record source");
+  // At the rated load the camera's own QoS (bulk: reliable, keep last 2). Flat out, a
+  // keep-last writer would overwrite frames the recorder has not acknowledged yet (Cyclone
+  // sends a GAP, which no reader counts as lost), so that phase uses reliable keep-all:
+  // the writer then waits for the recorder, and the rate is what the recorder sustains.
+  QosSpec cam_qos = cam_hz > 0 ? topics::kCameraImage.qos : QosSpec{QosProfile::Command, 8};
+  Publisher<Image> cam("/" + ns + "/camera/image", cam_qos);
+  Publisher<Sonar> sonar("/" + ns + "/sonar/image", topics::kSonarImage.qos);
+  if (!cam.wait_for_readers(1, 30) || !sonar.wait_for_readers(1, 30)) throw Error("bench record: recorder not matched");
+  Pool<Image> frames({camera_frame(0), camera_frame(1), camera_frame(2)});
+  Pool<Sonar> pings({sonar_ping(), sonar_ping(), sonar_ping()});
+  std::printf("ready\n");
+  std::fflush(stdout);
+  uint64_t cam_sent = 0, sonar_sent = 0, cam_failed = 0, sonar_failed = 0;
+  int64_t start = Clock::steady_ns(), end = start + static_cast<int64_t>(duration * 1e9);
+  int64_t cam_next = start, sonar_next = start;
+  while (true) {
+    int64_t now = Clock::steady_ns();
+    if (now >= end) break;
+    if (cam_hz <= 0 || now >= cam_next) {
+      auto f = frames.next();
+      f->frame_count = cam_sent + cam_failed;
+      f->header.stamp_ns = dds_time();
+      (cam.publish(f) ? cam_sent : cam_failed)++;
+      cam_next += cam_hz > 0 ? static_cast<int64_t>(1e9 / cam_hz) : 0;
+      continue;
+    }
+    if (sonar_hz > 0 && now >= sonar_next) {
+      auto p = pings.next();
+      p->ping_number = sonar_sent + sonar_failed;
+      p->header.stamp_ns = dds_time();
+      (sonar.publish(p) ? sonar_sent : sonar_failed)++;
+      sonar_next += static_cast<int64_t>(1e9 / sonar_hz);
+      continue;
+    }
+    int64_t next = std::min(cam_next, sonar_hz > 0 ? sonar_next : cam_next);
+    std::this_thread::sleep_for(std::chrono::nanoseconds(std::max<int64_t>(0, std::min(next, end) - Clock::steady_ns())));
+  }
+  std::printf("source camera_sent=%llu camera_failed=%llu sonar_sent=%llu sonar_failed=%llu\n",
+              (unsigned long long)cam_sent, (unsigned long long)cam_failed, (unsigned long long)sonar_sent,
+              (unsigned long long)sonar_failed);
+  std::fflush(stdout);
+  return 0;
+}
+
+struct SourceResult {
+  unsigned long long cam_sent = 0, cam_failed = 0, sonar_sent = 0, sonar_failed = 0;
+};
+
+// Starts this binary as the source; returns its counts once it has finished.
+SourceResult spawn_source(const std::string& ns, double duration, double cam_hz, double sonar_hz) {
+  int fds[2];
+  if (pipe(fds) != 0) throw Error("pipe failed");
+  pid_t child = fork();
+  if (child == 0) {
+    dup2(fds[1], 1);
+    close(fds[0]);
+    close(fds[1]);
+    std::string exe = self_exe(), d = std::to_string(duration), c = std::to_string(cam_hz), s = std::to_string(sonar_hz);
+    execl(exe.c_str(), exe.c_str(), "bench", "record", "--source", "--ns", ns.c_str(), "--duration", d.c_str(),
+          "--camera-rate", c.c_str(), "--sonar-rate", s.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  close(fds[1]);
+  FILE* in = fdopen(fds[0], "r");
+  char line[512];
+  SourceResult r;
+  bool got = false;
+  while (std::fgets(line, sizeof line, in))
+    if (std::sscanf(line, "source camera_sent=%llu camera_failed=%llu sonar_sent=%llu sonar_failed=%llu", &r.cam_sent,
+                    &r.cam_failed, &r.sonar_sent, &r.sonar_failed) == 4)
+      got = true;
+  fclose(in);
+  int status = 0;
+  waitpid(child, &status, 0);
+  if (!got) throw Error("bench record: the source process gave no result");
+  return r;
+}
+
+// The MCAP writer alone: 9 MB frames from memory into a file, compression off, close included.
+double writer_mbps(const std::string& path, double seconds_) {
+  auto f = camera_frame(0);
+  auto bytes = recorder::serialize_sample(MsgTraits<Image>::descriptor(), f.get());
+  mcap::WriterOptions o;
+  o.compression = mcap::Compression::None;
+  int64_t t0 = Clock::steady_ns();
+  uint64_t n = 0;
+  {
+    mcap::Writer w(path, o);
+    auto* t = reflect::find_type("Image_");
+    uint16_t ch = w.add_channel(w.add_schema(t->dds_name, "omgidl", t->idl_schema), "/bench/camera/image", "cdr");
+    while (Clock::steady_ns() - t0 < static_cast<int64_t>(seconds_ * 1e9)) {
+      w.write(ch, static_cast<uint32_t>(n), static_cast<uint64_t>(dds_time()), static_cast<uint64_t>(dds_time()), bytes);
+      ++n;
+    }
+    w.close();
+  }
+  double s = static_cast<double>(Clock::steady_ns() - t0) * 1e-9;
+  std::filesystem::remove(path);
+  return static_cast<double>(n * bytes.size()) / s / 1e6;
+}
+
+}  // namespace
+
+int bench_record(Args& a) {
+  if (a.flag("--source")) {
+    auto ns = a.option("--ns");
+    double d = a.number("--duration", 10, 0.1, 3600);
+    double c = a.number("--camera-rate", 4, 0, 1000);
+    double s = a.number("--sonar-rate", 15, 0, 1000);
+    if (!ns) throw Error("--ns needed");
+    return run_source(*ns, d, c, s);
+  }
+  double duration = a.number("--duration", 10, 1, 3600);
+  double max_duration = a.number("--max-duration", 5, 1, 3600);
+  std::string dir = a.option("--dir").value_or(std::filesystem::temp_directory_path().string());
+  a.no_more_options();
+  init_runtime("bench record");
+  std::string ns = "bench_rec_" + std::to_string(getpid());
+  std::string cam_topic = "/" + ns + "/camera/image", sonar_topic = "/" + ns + "/sonar/image";
+  std::string file = dir + "/" + ns + ".mcap";
+  recorder::RecordOptions o;
+  o.path = file;
+  o.topics = {cam_topic, sonar_topic};
+  o.compression = mcap::Compression::None;
+  Executor exec("bench-record", Runtime::get().clock());
+  recorder::Recording rec(o, exec, [](const std::string& w) { std::fprintf(stderr, "warning: %s\n", w.c_str()); });
+  exec.start_thread();
+  auto counts = [&] {
+    std::map<std::string, recorder::TopicStats> m;
+    for (auto& s : rec.stats()) m[s.topic] = s;
+    return m;
+  };
+  auto wait_drained = [&](uint64_t cam, uint64_t sonar) {
+    for (int i = 0; i < 1000; ++i) {  // at most 10 s after the source finished
+      auto c = counts();
+      if (c[cam_topic].messages >= cam && c[sonar_topic].messages >= sonar) return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  };
+  // Phase 1: the rated load, 4 Hz camera + 15 Hz sonar.
+  auto r1 = spawn_source(ns, duration, 4, 15);
+  wait_drained(r1.cam_sent, r1.sonar_sent);
+  auto c1 = counts();
+  // Phase 2: camera frames as fast as the source can publish; the recorder must keep up.
+  int64_t t2 = Clock::steady_ns();
+  auto r2 = spawn_source(ns, max_duration, 0, 0);
+  wait_drained(r1.cam_sent + r2.cam_sent, r1.sonar_sent);
+  double s2 = static_cast<double>(Clock::steady_ns() - t2) * 1e-9;
+  exec.stop();
+  rec.close();
+  auto c2 = counts();
+  uint64_t cam_rec2 = c2[cam_topic].messages - c1[cam_topic].messages;
+  uint64_t bytes2 = c2[cam_topic].bytes - c1[cam_topic].bytes;
+  // Sustained rate: phase-2 bytes in the file over the phase's log-time span (first to
+  // last recorded frame, read back from the file), so start-up and drain do not count.
+  double span = 0;
+  {
+    mcap::Reader rd(file);
+    uint64_t first = 0, last = 0, k = 0;
+    rd.for_each({{cam_topic}, {}, {}}, [&](const mcap::MessageView& m) {
+      if (k++ == c1[cam_topic].messages) first = m.log_time;  // the first frame of phase 2
+      last = m.log_time;
+      return true;
+    });
+    if (last > first) span = seconds(last - first);
+  }
+  std::filesystem::remove(file);
+  double mbps = span > 0 && cam_rec2 > 1 ? static_cast<double>(bytes2) * (static_cast<double>(cam_rec2 - 1) / cam_rec2) / span / 1e6 : 0;
+  double rated_mbps = c1[cam_topic].bytes / 1e6 / duration + c1[sonar_topic].bytes / 1e6 / duration;
+  uint64_t cam_sent = r1.cam_sent + r2.cam_sent, sonar_sent = r1.sonar_sent;
+  uint64_t cam_recorded = c2[cam_topic].messages, sonar_recorded = c2[sonar_topic].messages;
+  uint64_t lost = (cam_sent > cam_recorded ? cam_sent - cam_recorded : 0) +
+                  (sonar_sent > sonar_recorded ? sonar_sent - sonar_recorded : 0) + r1.cam_failed + r1.sonar_failed +
+                  r2.cam_failed;
+  double wmbps = writer_mbps(dir + "/" + ns + "_writer.mcap", 3);
+  std::printf("phase1 rated: camera %llu/%llu sonar %llu/%llu in %.0f s (%.1f MB/s); phase2 max: %llu frames, %.1f s wall\n",
+              (unsigned long long)c1[cam_topic].messages, (unsigned long long)r1.cam_sent,
+              (unsigned long long)c1[sonar_topic].messages, (unsigned long long)r1.sonar_sent, duration, rated_mbps,
+              (unsigned long long)cam_rec2, s2);
+  std::printf("bench-record camera_sent=%llu camera_recorded=%llu sonar_sent=%llu sonar_recorded=%llu lost=%llu MBps=%.1f "
+              "rated_MBps=%.1f writer_MBps=%.1f recorder_lost=%llu\n",
+              (unsigned long long)cam_sent, (unsigned long long)cam_recorded, (unsigned long long)sonar_sent,
+              (unsigned long long)sonar_recorded, (unsigned long long)lost, mbps, rated_mbps, wmbps,
+              (unsigned long long)rec.lost());
+  return lost ? 1 : 0;
+}
+
+}  // namespace dockline::cli
