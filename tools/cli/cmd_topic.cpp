@@ -8,6 +8,7 @@
 #include <condition_variable>
 #include <cstdio>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <set>
 #include <thread>
@@ -17,6 +18,8 @@
 #include "dockline/core/graph.hpp"
 #include "dockline/core/names.hpp"
 #include "dockline/core/runtime.hpp"
+#include "dockline/introspection/discovered_topic.hpp"
+#include "dockline/introspection/dynamic_cdr.hpp"
 #include "dockline/reflect.hpp"
 #include "dockline/topics.hpp"
 
@@ -43,16 +46,49 @@ std::string ros_topic_arg(const std::string& t) {
   return t.starts_with("/") ? t : "/" + t;
 }
 
-// Finds the topic's type from its writers; errors if unknown.
-std::pair<EndpointInfo, const reflect::TypeInfo*> resolve_topic(Graph& g, const std::string& topic, double wait) {
+// Finds a writer of the topic and, when dockline is compiled with its type (and
+// `discovered` is not asked for), that type's reflection; errors if there is no writer.
+std::pair<EndpointInfo, const reflect::TypeInfo*> resolve_topic(Graph& g, const std::string& topic, double wait,
+                                                                bool discovered = false) {
   auto w = g.wait_for_writer(topic, wait);
   if (!w) throw Error("no writer of " + topic + " seen within " + std::to_string(static_cast<int>(wait)) +
                       " s (check ROS_DOMAIN_ID and CYCLONEDDS_URI; `dockline topic list`)");
-  const auto* t = reflect::find_type(w->type);
-  if (!t)
-    throw Error(topic + " has type " + w->type + ", which this dockline does not know (type-discovered decoding is not "
-                "implemented yet)");
-  return {*w, t};
+  return {*w, discovered ? nullptr : reflect::find_type(w->type)};
+}
+
+// A reader for a type dockline is not compiled with, from the writer's announced type
+// information (see components/introspection).
+std::unique_ptr<introspection::DiscoveredReader> discovered_reader(const std::string& topic, const EndpointInfo& w,
+                                                                   double wait) {
+  auto qos = make_qos(reader_qos_for(w));
+  return std::make_unique<introspection::DiscoveredReader>(Runtime::get().participant(), to_dds_topic(topic),
+                                                           qos.get(), wait, topic);
+}
+
+// echo through the discovered type: takes serialized samples and decodes them.
+int echo_discovered(const std::string& topic, const EndpointInfo& w, long count, bool json, bool full, double wait) {
+  auto rd = discovered_reader(topic, w, wait);
+  catch_stop();
+  long got = 0;
+  while (!g_stop && !(count && got >= count)) {
+    for (const auto& bytes : rd->take(0.1)) {
+      if (count && got >= count) break;
+      introspection::Value v;
+      try {
+        v = introspection::decode(rd->type(), bytes);
+      } catch (const std::exception& e) {
+        // Cyclone has already checked the sample against the same type: a failure here is a
+        // limit of the decoder, and every further sample would fail alike.
+        throw Error(topic + " (type " + rd->type_name() + "): cannot decode a sample: " + e.what());
+      }
+      std::string out = json ? introspection::to_json(v) : introspection::to_yaml(v, full ? 0 : 16);
+      std::fputs(out.c_str(), stdout);
+      std::fputs(json ? "\n" : "---\n", stdout);
+      std::fflush(stdout);
+      ++got;
+    }
+  }
+  return 0;
 }
 
 }  // namespace
@@ -119,10 +155,17 @@ int cmd_topic(Args a) {
     long count = static_cast<long>(a.number("-n", 0, 0, 1e9));
     double wait = a.number("--wait", 10, 0, 3600);
     bool full = a.flag("--full");
+    // Decode from the discovered type even for dockline's own types (prints the same).
+    bool discovered = a.flag("--discovered");
     a.no_more_options();
-    if (a.rest().size() != 1) throw Error("usage: dockline topic echo TOPIC [-n N] [--json] [--full]");
+    if (a.rest().size() != 1)
+      throw Error("usage: dockline topic echo TOPIC [-n N] [--json] [--full] [--wait S] [--discovered]");
     std::string topic = ros_topic_arg(a.rest()[0]);
-    auto [w, type] = resolve_topic(g, topic, wait);
+    auto [w, type] = resolve_topic(g, topic, wait, discovered);
+    // dockline's own types go through the compiled reflection: no type lookup round trip,
+    // and it works with peers that do not answer type lookups. Any other type is decoded
+    // from the type information its writer announces.
+    if (!type) return echo_discovered(topic, w, count, json, full, wait);
     catch_stop();
     std::mutex m;
     std::condition_variable cv;
@@ -158,11 +201,27 @@ int cmd_topic(Args a) {
     std::mutex m;
     std::vector<int64_t> stamps;
     Executor exec("hz", Runtime::get().clock());
-    GenericSubscription s(topic, type->desc, reader_qos_for(w), exec, [&](const std::shared_ptr<const void>&) {
-      std::lock_guard lk(m);
-      stamps.push_back(Clock::steady_ns());
-    });
-    exec.start_thread();
+    std::unique_ptr<GenericSubscription> s;
+    std::unique_ptr<introspection::DiscoveredReader> rd;
+    std::thread taker;
+    std::atomic<bool> done{false};
+    if (type) {
+      s = std::make_unique<GenericSubscription>(topic, type->desc, reader_qos_for(w), exec,
+                                                [&](const std::shared_ptr<const void>&) {
+                                                  std::lock_guard lk(m);
+                                                  stamps.push_back(Clock::steady_ns());
+                                                });
+      exec.start_thread();
+    } else {  // a type dockline does not know: count its serialized samples
+      rd = discovered_reader(topic, w, wait);
+      taker = std::thread([&] {
+        while (!done)
+          for (std::size_t i = rd->take(0.1).size(); i > 0; --i) {
+            std::lock_guard lk(m);
+            stamps.push_back(Clock::steady_ns());
+          }
+      });
+    }
     long reports = 0;
     while (!g_stop && !(count && reports >= count)) {
       std::this_thread::sleep_for(std::chrono::seconds(1));
@@ -188,11 +247,13 @@ int cmd_topic(Args a) {
       auto [mn, mx] = std::minmax_element(dt.begin(), dt.end());
       std::printf("%s: rate=%.3f Hz min=%.4f s max=%.4f s std=%.5f s window=%zu lost=%llu\n", topic.c_str(),
                   1.0 / mean, *mn, *mx, sd, stamps.size(),
-                  static_cast<unsigned long long>(s.counters().dropped.load()));
+                  static_cast<unsigned long long>(s ? s->counters().dropped.load() : 0));
       std::fflush(stdout);
       ++reports;
     }
     exec.stop();
+    done = true;
+    if (taker.joinable()) taker.join();
     return 0;
   }
   throw Error("unknown topic command '" + sub + "' (list, info, echo, hz)");
