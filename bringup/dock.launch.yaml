@@ -10,6 +10,7 @@ launch:
   - arg: {name: start_mode, default: stop, choices: [stop, standby], description: "stop: brake set until a command; standby: hold target_depth at once"}
   - arg: {name: target_depth, default: "2.5", description: "depth set-point of the docking component [m]"}
   - arg: {name: beacon_on, default: "false", choices: ["true", "false"], description: "drive the EM beacon from the start"}
+  - arg: {name: magnet_on, default: "false", choices: ["true", "false"], description: "energise the lifting magnet from the start"}
   - arg: {name: auto_retrieve, default: "true", choices: ["true", "false"], description: "lift a latched vehicle on its own"}
   - arg: {name: dds, default: "file://$(find dockline)/config/dds/loopback.xml", description: "Cyclone DDS configuration (config/dds/vehicle-dock.xml at sea)"}
   - env: {name: CYCLONEDDS_URI, value: $(var dds)}
@@ -50,4 +51,5 @@ launch:
             start_mode: $(var start_mode)
             target_depth: $(var target_depth)
             beacon_on: $(var beacon_on)
+            magnet_on: $(var magnet_on)
             control_rate: 100.0

@@ -92,3 +92,12 @@ target_compile_definitions(int_type_echo PRIVATE FOREIGN_TALKER="$<TARGET_FILE:f
 # --- guidance / mission ---
 dockline_test(unit_guidance unit/test_guidance.cpp)
 target_link_libraries(unit_guidance PRIVATE dockline_guidance)
+dockline_test(int_mission integration/test_mission.cpp LOCK gige_camera)
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+target_include_directories(int_mission SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(int_mission PRIVATE ${OpenCV_LIBS} yaml-cpp)
+# --- plot ---
+dockline_test(int_plot integration/test_plot.cpp)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)  # the test decodes the PNGs
+target_include_directories(int_plot SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(int_plot PRIVATE dockline_recorder opencv_core opencv_imgproc opencv_imgcodecs)

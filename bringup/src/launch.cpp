@@ -137,7 +137,17 @@ std::optional<std::string> Parser::subst(const Scope& s, const YAML::Node& n) {
 YAML::Node Parser::subst_tree(const Scope& s, const YAML::Node& n) {
   if (n.IsScalar()) {
     if (n.Scalar().find("$(") == std::string::npos) return n;
-    YAML::Node out(subst(s, n).value_or(""));
+    const std::string v = subst(s, n).value_or("");
+    // An unquoted substitution that yields a flow list ("[0, 0, 2.5]", e.g. from an
+    // argument) is a list, as it would be written inline.
+    if (n.Tag() != "!" && !v.empty() && v.front() == '[' && v.back() == ']') {
+      try {
+        YAML::Node l = YAML::Load(v);
+        if (l.IsSequence()) return l;
+      } catch (const YAML::Exception&) {
+      }
+    }
+    YAML::Node out(v);
     if (n.Tag() == "!") out.SetTag("!");  // a quoted value stays a string
     return out;
   }

@@ -61,4 +61,14 @@ Fix FixBuilder::aruco(const Eigen::Vector3d& p_cam, const Eigen::Matrix3d& cov_c
   return f;
 }
 
+Fix FixBuilder::em(const Eigen::Vector3d& p_body, const Eigen::Matrix3d& cov_body, const NavPose& nav, double t) const {
+  Fix f;
+  f.t = t;
+  f.source = FixSource::Em;
+  const Eigen::Matrix3d R = body_to_ned_rotation(nav);
+  f.position = body_to_ned(p_body, nav);
+  f.covariance = R * (cov_body + Eigen::Matrix3d::Identity() * 1e-4) * R.transpose();
+  return f;
+}
+
 }  // namespace dockline::fusion

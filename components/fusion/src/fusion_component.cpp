@@ -37,7 +37,9 @@ class FusionComponent : public Component {
         .add_double("sigma_range", 0.05, "m", "sonar range noise").range(0.001, 10)
         .add_double("sigma_azimuth_deg", 0.5, "deg", "sonar azimuth noise").range(0.01, 20)
         .add_double("sigma_pixel", 3.0, "px", "LED centroid noise").range(0.1, 100)
-        .add_double("estimate_rate", 10.0, "Hz", "dock/estimate publication rate").range(0.5, 100).read_only();
+        .add_double("estimate_rate", 10.0, "Hz", "dock/estimate publication rate").range(0.5, 100).read_only()
+        .add_double("em_max_range", 1.5, "m", "EM fixes farther than this are not fused (the dipole field falls off as 1/r^3)")
+        .range(0.1, 10);
   }
 
   explicit FusionComponent(Context& ctx)
@@ -65,6 +67,7 @@ class FusionComponent : public Component {
     });
     ctx.subscribe(topics::kMarkerDetections, [this](const MsgPtr<m::MarkerDetections>& md) { on_markers(*md); });
     ctx.subscribe(topics::kSonarDetections, [this](const MsgPtr<m::SonarDetections>& d) { on_sonar(*d); });
+    ctx.subscribe(topics::kEmFix, [this](const MsgPtr<m::EmFix>& e) { on_em(*e); });
     timer_ = ctx.timer(1.0 / p.get<double>("estimate_rate"), [this] { publish_estimate(); });
   }
 
@@ -185,6 +188,25 @@ class FusionComponent : public Component {
     Fix f = fixes_->aruco(pc, cov_c, pose, static_cast<double>(md.header.stamp_ns) * 1e-9);
     publish_fix(md.header.stamp_ns, dockline_msgs_msg_dds__DockFix__SOURCE_ARUCO, &pc, f, pose, pc.norm(),
                 std::atan2(pc.x(), pc.z()), std::atan2(pc.y(), pc.z()));
+  }
+
+  void on_em(const m::EmFix& e) {
+    if (!e.valid) return;
+    std::shared_ptr<const m::NavState> nav;
+    {
+      std::lock_guard lk(m_);
+      nav = nav_;
+    }
+    if (!nav) return;
+    Eigen::Vector3d pb(e.position[0], e.position[1], e.position[2]);
+    Eigen::Matrix3d cov;
+    for (int i = 0; i < 9; ++i) cov(i / 3, i % 3) = e.covariance[i];
+    if (!pb.allFinite() || !cov.allFinite()) return ctx_.count_dropped();
+    if (pb.norm() > ctx_.params().get<double>("em_max_range")) return;
+    const NavPose pose = pose_of(*nav);
+    Fix f = fixes_->em(pb, cov, pose, static_cast<double>(e.header.stamp_ns) * 1e-9);
+    publish_fix(e.header.stamp_ns, dockline_msgs_msg_dds__DockFix__SOURCE_EM, nullptr, f, pose, pb.norm(),
+                std::atan2(pb.y(), pb.x()), std::atan2(pb.z(), pb.head<2>().norm()));
   }
 
   void publish_estimate() {

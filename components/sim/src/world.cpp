@@ -86,20 +86,31 @@ void World::set_setpoint(const Setpoint& sp) {
 
 void World::set_winch_speed(double s) { winch_speed_cmd_ = s; }
 
-Eigen::Vector4d World::pilot_force(const Setpoint& sp) {
+Eigen::Vector4d World::pilot_force(const Setpoint& sp, double dt) {
   const double vmax = sp.max_speed > 0 ? std::min(sp.max_speed, vp_.max_speed) : vp_.max_speed;
   Eigen::Vector3d v_des;
   double r_des;
-  Eigen::Matrix3d R = rot_z(veh_.yaw);
   if (sp.is_velocity) {
+    pilot_i_.setZero();
     v_des = sp.value.head<3>();
     r_des = sp.value[3];
   } else {
-    Eigen::Vector3d e = sp.value.head<3>() - veh_.p;
-    Eigen::Vector3d vn = 0.5 * e;
+    // The vehicle's controller steers its navigation estimate, not the truth: a waypoint
+    // in the navigation frame is reached with the navigation's error.
+    Eigen::Vector3d e = sp.value.head<3>() - (veh_.p + nav_err_);
+    // PI on position (COLA2-like pilot): the integral holds station against a current; it
+    // restarts when the waypoint moves far and is bounded (anti-windup).
+    if ((sp.value.head<3>() - pilot_goal_).norm() > 1.0) pilot_i_.setZero();
+    pilot_goal_ = sp.value.head<3>();
+    if (e.norm() < 1.0) pilot_i_ += e * dt;
+    for (int i = 0; i < 3; ++i) {
+      if (sp.disable[i]) pilot_i_[i] = 0;
+      pilot_i_[i] = clamp(pilot_i_[i], 2.0);
+    }
+    Eigen::Vector3d vn = 0.5 * e + 0.15 * pilot_i_;
     if (vn.norm() > vmax) vn *= vmax / vn.norm();
-    v_des = R.transpose() * vn;
-    r_des = clamp(0.8 * wrap(sp.value[3] - veh_.yaw), 0.5);
+    v_des = rot_z(veh_.yaw + yaw_bias_).transpose() * vn;
+    r_des = clamp(0.8 * wrap(sp.value[3] - (veh_.yaw + yaw_bias_)), 0.5);
   }
   for (int i = 0; i < 3; ++i) v_des[i] = clamp(v_des[i], vmax);
   const double m[3] = {vp_.mass + vp_.added_mass_surge, vp_.mass + vp_.added_mass_sway, vp_.mass + vp_.added_mass_heave};
@@ -133,7 +144,7 @@ void World::step_vehicle(double dt) {
   Eigen::Vector3d cur(sc_.current_ne.x() + current_fluct_.x(), sc_.current_ne.y() + current_fluct_.y(), 0);
   Eigen::Matrix3d R = rot_z(veh_.yaw);
   Eigen::Vector3d v_rel = veh_.v - R.transpose() * cur;
-  Eigen::Vector4d f = sp_ ? pilot_force(*sp_) : Eigen::Vector4d(0, 0, 0, 0);
+  Eigen::Vector4d f = sp_ ? pilot_force(*sp_, dt) : Eigen::Vector4d(0, 0, 0, 0);
   const double m[3] = {vp_.mass + vp_.added_mass_surge, vp_.mass + vp_.added_mass_sway, vp_.mass + vp_.added_mass_heave};
   Eigen::Vector3d acc;
   for (int i = 0; i < 3; ++i) {

@@ -230,6 +230,14 @@ CommandResult WinchController::set_beacon(bool on) {
   return {true, ""};
 }
 
+CommandResult WinchController::set_magnet(bool on) {
+  // Switching the magnet off while a vehicle hangs on it drops the vehicle: only a
+  // command (which names its client) may do that, not a parameter change.
+  if (!on && st_.latched) return {false, "a vehicle is latched: send a command to release it"};
+  magnet_ = on;
+  return {true, ""};
+}
+
 void WinchController::enter(Mode m) {
   if (m != mode_) event(std::string("mode ") + mode_name(mode_) + " -> " + mode_name(m));
   mode_ = m;

@@ -137,7 +137,8 @@ class WinchControllerComponent : public Component {
         .choices({"stop", "standby"}).read_only()
         .add_double("target_depth", std::nullopt, "m", "depth set-point: the start depth, and at run time moves the component there (LOWER/RAISE) while it holds depth")
         .range(0, 200)
-        .add_bool("beacon_on", false, "drive the EM beacon (remote enable)");
+        .add_bool("beacon_on", false, "drive the EM beacon (remote enable)")
+        .add_bool("magnet_on", false, "energise the lifting electromagnet (remote enable)");
   }
 
   explicit WinchControllerComponent(Context& ctx)
@@ -151,11 +152,13 @@ class WinchControllerComponent : public Component {
     period_ns_ = static_cast<int64_t>(1e9 / p.get<double>("control_rate"));
     health_every_ = std::max<int64_t>(1, std::llround(p.get<double>("control_rate") / p.get<double>("health_rate")));
     if (p.get<bool>("beacon_on")) ctl_->set_beacon(true);
+    if (p.get<bool>("magnet_on")) ctl_->set_magnet(true);
     ctx.on_param_change([this](const std::string& name, const ParamValue& v) -> std::optional<std::string> {
       std::lock_guard lk(ctl_m_);
       CommandResult r{true, ""};
       if (name == "target_depth") r = ctl_->set_target_depth(std::get<double>(v));
       else if (name == "beacon_on") r = ctl_->set_beacon(std::get<bool>(v));
+      else if (name == "magnet_on") r = ctl_->set_magnet(std::get<bool>(v));
       if (!r.accepted) return r.reason;
       return std::nullopt;
     });

@@ -32,6 +32,8 @@ class FixBuilder {
   std::optional<Fix> fls_flc(const SonarReturn& s, double u, double v, const Intrinsics& k, const NavPose& nav, double t,
                              Eigen::Vector3d* p_cam = nullptr) const;
   Fix aruco(const Eigen::Vector3d& p_cam, const Eigen::Matrix3d& cov_cam, const NavPose& nav, double t) const;
+  // EM locator: the beacon relative to the vehicle origin in the body frame (em/fix).
+  Fix em(const Eigen::Vector3d& p_body, const Eigen::Matrix3d& cov_body, const NavPose& nav, double t) const;
 
  private:
   FixConfig c_;

@@ -104,7 +104,7 @@ class World {
   void step_vehicle(double dt);
   void step_dock(double dt);
   void check_contact();
-  Eigen::Vector4d pilot_force(const Setpoint& sp);
+  Eigen::Vector4d pilot_force(const Setpoint& sp, double dt);
 
   Scenario sc_;
   DockGeometry geom_;
@@ -114,6 +114,7 @@ class World {
   std::normal_distribution<double> n01_{0.0, 1.0};
   VehicleState veh_;
   std::optional<Setpoint> sp_;
+  Eigen::Vector3d pilot_i_ = Eigen::Vector3d::Zero(), pilot_goal_ = Eigen::Vector3d::Zero();  // pilot integral [m s]
   // Waves: sum of components sampled from a JONSWAP spectrum.
   struct WaveComp { double a, w, k, phase; };
   std::vector<WaveComp> waves_;

@@ -156,6 +156,7 @@ class WinchController {
   // the winch is holding depth, else it is kept for the next STANDBY.
   CommandResult set_target_depth(double depth);
   CommandResult set_beacon(bool on);
+  CommandResult set_magnet(bool on);  // the lifting electromagnet (remote enable, as the paper's WiFi did)
   // Checks a depth against the limits ("" when fine).
   std::string check_depth(double depth) const;
 

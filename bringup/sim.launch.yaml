@@ -1,0 +1,36 @@
+# The whole system in software-in-the-loop: the SIL world (simulator + simulated GigE
+# Vision camera), the vehicle computer (bringup/vehicle.launch.yaml) and the dock
+# computer (bringup/dock.launch.yaml), as separate processes that talk only over DDS
+# on loopback. `dockline mission run` launches this file.
+#   dockline launch bringup/sim.launch.yaml [scenario:=...] [speed:=2.0]
+# camera_fps is the camera's wall-clock frame rate: 4 Hz of simulated time × speed.
+launch:
+  - arg: {name: scenario, default: "$(find dockline)/config/scenarios/default.yaml"}
+  - arg: {name: speed, default: "2.0"}
+  - arg: {name: camera_fps, default: "8.0"}
+  - arg: {name: vehicle_ns, default: vehicle}
+  - arg: {name: dock_ns, default: dock}
+  - arg: {name: dock_depth, default: "2.5"}
+  - arg: {name: last_known_dock, default: "[0.0, 0.0, 2.5]"}
+  - arg: {name: use_roi, default: "true"}
+  - arg: {name: autostart, default: "false"}
+  - env: {name: CYCLONEDDS_URI, value: "file://$(find dockline)/config/dds/loopback.xml"}
+  - include:
+      file: sim_world.launch.yaml
+      args: {scenario: $(var scenario), speed: $(var speed), vehicle_ns: $(var vehicle_ns), dock_ns: $(var dock_ns)}
+  - include:
+      file: vehicle.launch.yaml
+      args:
+        vehicle_ns: $(var vehicle_ns)
+        sim_time: "true"
+        camera: "127.0.0.1"
+        camera_fps: $(var camera_fps)
+        sonar_backend: sim
+        scenario: $(var scenario)
+        dock_depth: $(var dock_depth)
+        last_known_dock: $(var last_known_dock)
+        use_roi: $(var use_roi)
+        autostart: $(var autostart)
+  - include:
+      file: dock.launch.yaml
+      args: {ns: $(var dock_ns), sim_time: "true", start_mode: standby, target_depth: $(var dock_depth), beacon_on: "true", magnet_on: "true"}

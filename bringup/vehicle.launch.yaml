@@ -1,0 +1,56 @@
+# The vehicle computer: sensors, perception, fusion, EM locator and guidance.
+# Three processes, grouped so that the big samples never cross a process boundary:
+#   sonar      sonar driver + sonar detector   (pings stay in-process)
+#   camera     camera driver + camera detector (9 MB frames stay in-process)
+#   navigation fusion + EM locator + guidance  (small messages only)
+# The same file runs at sea and in SIL (bringup/sim.launch.yaml sets sonar_backend:=sim,
+# sim_time:=true and the simulated camera's address).
+#   dockline launch bringup/vehicle.launch.yaml camera:=192.168.10.20 sonar_backend:=...
+launch:
+  - arg: {name: vehicle_ns, default: vehicle}
+  - arg: {name: sim_time, default: "false", choices: ["true", "false"], description: "follow /clock (SIL)"}
+  - arg: {name: camera, default: "127.0.0.1", description: "IPv4 address of the GigE Vision camera"}
+  - arg: {name: camera_fps, default: "4.0", description: "camera frame rate (wall clock)"}
+  - arg: {name: calibration, default: "$(find dockline)/config/calibration/manta_g917.yaml"}
+  - arg: {name: sonar_backend, default: sim}
+  - arg: {name: scenario, default: "$(find dockline)/config/scenarios/default.yaml", description: "sim sonar backend only"}
+  - arg: {name: sonar_range, default: "60.0"}
+  - arg: {name: dock_depth, default: "2.5", description: "expected depth of the docking component [m]"}
+  - arg: {name: last_known_dock, default: "[0.0, 0.0, 2.5]", description: "[north, east, depth] of the dock [m]"}
+  - arg: {name: use_roi, default: "true"}
+  - arg: {name: autostart, default: "false", description: "start the docking mission without a START command"}
+  - container:
+      name: sonar
+      namespace: $(var vehicle_ns)
+      sim_time: $(var sim_time)
+      respawn: true
+      components:
+        - type: sonar_driver::SonarDriver
+          name: sonar_driver
+          params: {backend: $(var sonar_backend), scenario: $(var scenario), range: $(var sonar_range), ping_rate: 10.0}
+        - {type: sonar_detector::SonarDetector, name: sonar_detector}
+  - container:
+      name: camera
+      namespace: $(var vehicle_ns)
+      sim_time: $(var sim_time)
+      respawn: true
+      # Aravis needs up to ~10 s to give up on a camera that vanished mid-stream.
+      shutdown_timeout: 15
+      components:
+        - type: camera_driver::CameraDriver
+          name: camera_driver
+          params_file: ../config/camera_driver.yaml
+          params: {camera: $(var camera), frame_rate: $(var camera_fps), calibration_file: $(var calibration)}
+        - {type: camera_detector::CameraDetector, name: camera_detector, params: {use_roi: $(var use_roi)}}
+  - container:
+      name: navigation
+      namespace: $(var vehicle_ns)
+      sim_time: $(var sim_time)
+      respawn: true
+      components:
+        - {type: fusion::Fusion, name: fusion, params: {dock_depth: $(var dock_depth)}}
+        - {type: em_locator::EmLocator, name: em_locator}
+        - type: guidance::Guidance
+          name: guidance
+          params_file: ../config/guidance.yaml
+          params: {last_known_dock: $(var last_known_dock), autostart: $(var autostart)}

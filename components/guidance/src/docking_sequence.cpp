@@ -1,0 +1,376 @@
+#include "dockline/guidance/docking_sequence.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace dockline::guidance {
+
+namespace {
+constexpr const char* kNames[kStateCount] = {"IDLE",        "GOTO",     "FLS_DETECT", "BULB_DETECT",     "ARUCO_DETECT",
+                                             "HANDSHAKE",   "DESCEND",  "ADVANCE",    "TRACK_EM",        "MISSION_COMPLETE",
+                                             "LATCHED",     "RECOVERED", "ABORTED",   "FAILED"};
+int idx(State s) { return static_cast<int>(s); }
+double hdist(const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return (a - b).head<2>().norm(); }
+std::string fmt(double x) {
+  std::ostringstream o;
+  o.precision(3);
+  o << x;
+  return o.str();
+}
+}  // namespace
+
+const char* state_name(State s) { return idx(s) < kStateCount ? kNames[idx(s)] : "?"; }
+
+State previous_state(State s) {
+  switch (s) {
+    case State::FlsDetect: return State::Goto;
+    case State::BulbDetect: return State::FlsDetect;
+    case State::ArucoDetect: return State::BulbDetect;
+    case State::Handshake: return State::ArucoDetect;
+    case State::Descend: return State::Handshake;
+    case State::Advance: return State::Descend;
+    case State::TrackEm: return State::Advance;
+    case State::MissionComplete: return State::TrackEm;
+    case State::Latched: return State::TrackEm;
+    default: return State::Goto;
+  }
+}
+
+bool is_active(State s) { return s != State::Idle && s != State::Recovered && s != State::Aborted && s != State::Failed; }
+bool is_terminal(State s) { return !is_active(s); }
+
+DockingSequence::DockingSequence(Config c) : cfg_(std::move(c)), last_known_(cfg_.last_known_dock) {}
+
+void DockingSequence::go(State s, double t, const std::string& why) {
+  log_.push_back({t, state_, s, why});
+  prev_ = state_;
+  state_ = s;
+  entered_ = t;
+  reason_ = why;
+  in_tolerance_since_ = -1;
+  // The "last known position" of a state is where the vehicle entered it the first
+  // time in this attempt; a retry goes back there instead of overwriting it.
+  pending_entry_ = !backoff_.has_value();
+}
+
+void DockingSequence::fail(const Observation& o, const std::string& why) {
+  failed_in_ = state_;
+  if (++retries_ > cfg_.max_retries) {
+    backoff_.reset();
+    go(State::Failed, o.t, why + "; " + std::to_string(cfg_.max_retries) + " retries exhausted");
+    return;
+  }
+  const State p = previous_state(state_);
+  backoff_ = entry_pos_[idx(p)].value_or(o.position);
+  go(p, o.t, "retry " + std::to_string(retries_) + ": " + why);
+}
+
+std::optional<std::string> DockingSequence::command(Command c, double t, const std::optional<Eigen::Vector3d>& last_known) {
+  switch (c) {
+    case Command::Start:
+      if (is_active(state_)) return std::string("a mission is running (") + state_name(state_) + "); abort or reset first";
+      retries_ = 0;
+      backoff_.reset();
+      entry_pos_ = {};
+      last_known_ = last_known.value_or(cfg_.last_known_dock);
+      dock_ref_ = last_known_;
+      started_ = t;
+      go(State::Goto, t, "start: go to the last known dock position");
+      return std::nullopt;
+    case Command::Abort:
+      if (!is_active(state_)) return std::string("nothing to abort (") + state_name(state_) + ")";
+      failed_in_ = state_;
+      backoff_.reset();
+      go(State::Aborted, t, "abort command");
+      return std::nullopt;
+    case Command::Retry: {
+      if (state_ != State::Aborted && state_ != State::Failed)
+        return std::string("retry applies after an abort or failure, not in ") + state_name(state_);
+      retries_ = 0;
+      const State p = failed_in_ == State::Goto ? State::Goto : previous_state(failed_in_);
+      backoff_ = entry_pos_[idx(p)];
+      go(p, t, "retry command");
+      return std::nullopt;
+    }
+    case Command::Reset:
+      backoff_.reset();
+      go(State::Idle, t, "reset command");
+      return std::nullopt;
+  }
+  return std::string("unknown command");
+}
+
+double DockingSequence::bearing_to(const Eigen::Vector3d& from, const Eigen::Vector3d& to) const {
+  Eigen::Vector2d d = (to - from).head<2>();
+  return d.norm() < 1e-6 ? approach_yaw_ : std::atan2(d.y(), d.x());
+}
+
+bool DockingSequence::recent(const Observation& o, FixKind k, double within) const {
+  return o.t - o.fix_t[static_cast<int>(k)] <= within;
+}
+
+double DockingSequence::hold_depth() const {
+  return dock_ref_.z() + cfg_.magnet_below_centre + cfg_.below_offset + cfg_.latch_plate_above_origin;
+}
+
+Request DockingSequence::hold_at(const Eigen::Vector3d& p, double yaw, double speed) const {
+  Request r;
+  r.active = true;
+  r.position = p;
+  r.yaw = yaw;
+  r.max_speed = speed;
+  return r;
+}
+
+Request DockingSequence::safe_request(const Observation& o) {
+  // Back away from the dock on the approach side, at the current depth until clear of
+  // the docking component, then rise to the safe depth.
+  const double ay = approach_yaw_;
+  Eigen::Vector3d p = dock_ref_ - cfg_.safe_standoff * Eigen::Vector3d(std::cos(ay), std::sin(ay), 0);
+  p.z() = hdist(o.position, dock_ref_) < 3.0 ? std::max(o.position.z(), cfg_.safe_depth) : cfg_.safe_depth;
+  if (!o.nav_valid) p = o.position;
+  goal_ = p;
+  Request r = hold_at(p, bearing_to(p, dock_ref_), cfg_.near_speed);
+  r.safety = true;
+  return r;
+}
+
+Request DockingSequence::step(const Observation& o) {
+  if (pending_entry_) {
+    entry_pos_[idx(state_)] = o.position;
+    pending_entry_ = false;
+  }
+  if (state_ == State::Idle || state_ == State::Recovered) return {};
+  if (state_ == State::Aborted || state_ == State::Failed) return safe_request(o);
+
+  // Safety first: these end the mission whatever the state.
+  if (!o.nav_valid || o.t - o.nav_t > cfg_.nav_timeout) {
+    go(State::Aborted, o.t, "navigation lost");
+    return safe_request(o);
+  }
+  if (o.position.z() > cfg_.max_depth) {
+    go(State::Aborted, o.t, "unsafe depth " + fmt(o.position.z()) + " m > " + fmt(cfg_.max_depth) + " m");
+    return safe_request(o);
+  }
+  if (o.altitude < cfg_.min_altitude) {
+    go(State::Aborted, o.t, "unsafe altitude " + fmt(o.altitude) + " m < " + fmt(cfg_.min_altitude) + " m");
+    return safe_request(o);
+  }
+  const double limit = cfg_.timeout[idx(state_)];
+  if (limit > 0 && time_in_state(o.t) > limit) {
+    fail(o, std::string(state_name(state_)) + " timed out after " + fmt(limit) + " s");
+    return step(o);
+  }
+  if (backoff_) {
+    if ((o.position - *backoff_).norm() > cfg_.backoff_tolerance) {
+      goal_ = *backoff_;
+      return hold_at(*backoff_, bearing_to(*backoff_, dock_ref_), state_ >= State::Handshake ? cfg_.close_speed : cfg_.near_speed);
+    }
+    backoff_.reset();
+  }
+
+  const bool dock = o.dock_valid;
+  // The estimate steers the approach up to the handshake. From DESCEND on the reference
+  // is the one the handshake's ArUco fixes gave (the tracker coasts once the markers are
+  // out of view, and long-range EM fixes are noisy); only TRACK_EM's EM fixes move it.
+  if (dock && state_ <= State::Handshake) dock_ref_ = o.dock;
+  const double ay = approach_yaw_;
+  const Eigen::Vector3d back(std::cos(ay), std::sin(ay), 0);
+  switch (state_) {
+    case State::Goto: {
+      if (dock && (recent(o, FixKind::FlsOnly, 2.0) || recent(o, FixKind::FlsFlc, 2.0) || recent(o, FixKind::Aruco, 2.0))) {
+        go(State::FlsDetect, o.t, "the sonar sees the dock");
+        return step(o);
+      }
+      Eigen::Vector3d g(last_known_.x(), last_known_.y(), cfg_.approach_depth);
+      if (hdist(o.position, g) < cfg_.near_standoff) {
+        fail(o, "reached the last known dock position without a sonar detection");
+        return step(o);
+      }
+      goal_ = g;
+      approach_yaw_ = bearing_to(o.position, g);
+      return hold_at(g, approach_yaw_, cfg_.far_speed);
+    }
+    case State::FlsDetect: {
+      if (recent(o, FixKind::Aruco, 1.0)) {
+        approach_yaw_ = bearing_to(o.position, o.dock);
+        go(State::ArucoDetect, o.t, "ArUco markers detected");
+        return step(o);
+      }
+      if (recent(o, FixKind::FlsFlc, 1.0)) {
+        approach_yaw_ = bearing_to(o.position, o.dock);
+        go(State::BulbDetect, o.t, "the camera sees the dock's light (FLS-FLC fix)");
+        return step(o);
+      }
+      if (!dock || (!recent(o, FixKind::FlsOnly, cfg_.fls_lost) && !recent(o, FixKind::FlsFlc, cfg_.fls_lost))) {
+        fail(o, "sonar detection lost for " + fmt(cfg_.fls_lost) + " s");
+        return step(o);
+      }
+      const double yaw = bearing_to(o.position, o.dock);
+      Eigen::Vector3d g = o.dock - cfg_.near_standoff * Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0);
+      g.z() = cfg_.approach_depth;
+      goal_ = g;
+      return hold_at(g, yaw, cfg_.far_speed);
+    }
+    case State::BulbDetect:
+    case State::ArucoDetect:
+    case State::Handshake: {
+      if (state_ == State::BulbDetect && recent(o, FixKind::Aruco, 1.0)) {
+        go(State::ArucoDetect, o.t, "ArUco markers detected");
+        return step(o);
+      }
+      const bool seen = state_ == State::BulbDetect
+                            ? recent(o, FixKind::FlsFlc, cfg_.led_lost) || recent(o, FixKind::Aruco, cfg_.led_lost)
+                            : recent(o, FixKind::Aruco, cfg_.aruco_lost);
+      if (!seen || !dock) {
+        fail(o, state_ == State::BulbDetect ? "the dock's light lost" : "ArUco markers lost");
+        return step(o);
+      }
+      Eigen::Vector3d g = dock_ref_ - cfg_.handshake_distance * back;
+      g.z() = dock_ref_.z();
+      const double d = (o.position - g).norm();
+      goal_ = g;
+      if (state_ == State::ArucoDetect && d < cfg_.handshake_tolerance) {
+        go(State::Handshake, o.t, "at the handshake position");
+        return step(o);
+      }
+      if (state_ == State::Handshake) {
+        if (d > cfg_.handshake_tolerance) in_tolerance_since_ = -1;
+        else if (in_tolerance_since_ < 0) in_tolerance_since_ = o.t;
+        if (in_tolerance_since_ >= 0 && o.t - in_tolerance_since_ >= cfg_.handshake_hold && recent(o, FixKind::Aruco, 1.0)) {
+          go(State::Descend, o.t, "handshake held " + fmt(cfg_.handshake_hold) + " s; EM locator initialised from ArUco");
+          return step(o);
+        }
+      }
+      const double speed = state_ == State::Handshake || d < 2.0 ? cfg_.close_speed : cfg_.near_speed;
+      return hold_at(g, ay, speed);
+    }
+    case State::Descend: {
+      Eigen::Vector3d g = dock_ref_ - cfg_.handshake_distance * back;
+      g.z() = hold_depth();
+      goal_ = g;
+      if (std::abs(o.position.z() - g.z()) < 0.1 && hdist(o.position, g) < 0.4) {
+        go(State::Advance, o.t, "0.5 m below the docking component");
+        return step(o);
+      }
+      return hold_at(g, ay, cfg_.close_speed);
+    }
+    case State::Advance: {
+      const bool em = o.em_valid && o.t - o.em_t <= 1.0;
+      if (em && (o.em_beacon - o.position).norm() < cfg_.em_capture_radius) {
+        go(State::TrackEm, o.t, "EM beacon fix within " + fmt(cfg_.em_capture_radius) + " m");
+        return step(o);
+      }
+      Eigen::Vector3d g(dock_ref_.x(), dock_ref_.y(), hold_depth());
+      goal_ = g;
+      return hold_at(g, ay, cfg_.close_speed);
+    }
+    case State::TrackEm:
+    case State::MissionComplete: {
+      if (o.t - o.em_t > cfg_.em_lost) {
+        fail(o, "EM fix lost for " + fmt(cfg_.em_lost) + " s");
+        return step(o);
+      }
+      // Fresh fixes within the capture radius move the target (farther ones are noisy).
+      if (o.em_valid && o.t - o.em_t <= 1.0 && (o.em_beacon - o.position).norm() < cfg_.em_capture_radius)
+        dock_ref_.head<2>() = o.em_beacon.head<2>();
+      const double err = hdist(dock_ref_, o.position);
+      if (state_ == State::TrackEm) {
+        Eigen::Vector3d g(dock_ref_.x(), dock_ref_.y(), hold_depth());
+        goal_ = g;
+        if (err > cfg_.em_tolerance) in_tolerance_since_ = -1;
+        else if (in_tolerance_since_ < 0) in_tolerance_since_ = o.t;
+        if (in_tolerance_since_ >= 0 && o.t - in_tolerance_since_ >= cfg_.em_settle) {
+          go(State::MissionComplete, o.t, "beneath the magnet within " + fmt(cfg_.em_tolerance) + " m; vertical thruster off");
+          return step(o);
+        }
+        return hold_at(g, ay, cfg_.close_speed);
+      }
+      // MISSION_COMPLETE: positive buoyancy lifts the vehicle to the magnet.
+      if (o.latched && o.t - o.latched_t < 1.0) {
+        go(State::Latched, o.t, "the dock confirms the latch");
+        return step(o);
+      }
+      if (err > cfg_.latch_abort_offset) {
+        fail(o, "drifted " + fmt(err) + " m off the magnet while rising");
+        return step(o);
+      }
+      const double plate_contact = dock_ref_.z() + cfg_.magnet_below_centre + cfg_.latch_plate_above_origin;
+      if (o.position.z() < plate_contact - 0.15) {
+        fail(o, "rose past the magnet without a latch");
+        return step(o);
+      }
+      Request r = hold_at(Eigen::Vector3d(dock_ref_.x(), dock_ref_.y(), o.position.z()), ay, cfg_.close_speed);
+      r.disable[2] = true;
+      goal_ = r.position;
+      return r;
+    }
+    case State::Latched: {
+      if (o.t - o.latched_t > cfg_.latch_lost) {
+        fail(o, "the dock no longer reports the latch");
+        return step(o);
+      }
+      if (o.position.z() < cfg_.recovered_depth) {
+        go(State::Recovered, o.t, "lifted to the platform");
+        return {};
+      }
+      // Thrusters off: the magnet and the winch have it.
+      Request r = hold_at(o.position, ay, 0);
+      r.disable = {true, true, true, true};
+      goal_ = o.position;
+      return r;
+    }
+    default: return {};
+  }
+}
+
+const std::vector<Edge>& state_graph() {
+  static const std::vector<Edge> e = {
+      {State::Idle, State::Goto, "start"},
+      {State::Goto, State::FlsDetect, "sonar detection"},
+      {State::FlsDetect, State::BulbDetect, "LED (FLS-FLC fix)"},
+      {State::FlsDetect, State::ArucoDetect, "ArUco"},
+      {State::BulbDetect, State::ArucoDetect, "ArUco"},
+      {State::ArucoDetect, State::Handshake, "at handshake"},
+      {State::Handshake, State::Descend, "held; EM initialised"},
+      {State::Descend, State::Advance, "0.5 m below"},
+      {State::Advance, State::TrackEm, "EM fix"},
+      {State::TrackEm, State::MissionComplete, "within 15 cm"},
+      {State::MissionComplete, State::Latched, "latch confirmed"},
+      {State::Latched, State::Recovered, "lifted"},
+      {State::FlsDetect, State::Goto, "lost / timeout: retry"},
+      {State::BulbDetect, State::FlsDetect, "lost / timeout: retry"},
+      {State::ArucoDetect, State::BulbDetect, "lost / timeout: retry"},
+      {State::Handshake, State::ArucoDetect, "lost / timeout: retry"},
+      {State::Descend, State::Handshake, "timeout: retry"},
+      {State::Advance, State::Descend, "timeout: retry"},
+      {State::TrackEm, State::Advance, "EM lost / timeout: retry"},
+      {State::MissionComplete, State::TrackEm, "drift / miss: retry"},
+      {State::Latched, State::TrackEm, "latch lost: retry"},
+      {State::Goto, State::Failed, "retries exhausted"},
+      {State::Goto, State::Aborted, "abort / unsafe"},
+      {State::Aborted, State::Idle, "reset"},
+      {State::Failed, State::Idle, "reset"},
+  };
+  return e;
+}
+
+std::string to_dot(std::optional<State> active) {
+  std::ostringstream o;
+  o << "digraph docking_sequence {\n  rankdir=TB;\n  node [shape=box, style=\"rounded,filled\", fillcolor=white, fontname=Helvetica];\n";
+  for (int i = 0; i < kStateCount; ++i) {
+    const State s = static_cast<State>(i);
+    o << "  " << kNames[i];
+    if (active && *active == s) o << " [fillcolor=\"#f5c242\", penwidth=3]";
+    else if (s == State::Aborted || s == State::Failed) o << " [fillcolor=\"#f2d0d0\"]";
+    else if (s == State::Recovered) o << " [fillcolor=\"#d0f2d4\"]";
+    o << ";\n";
+  }
+  for (auto& e : state_graph())
+    o << "  " << kNames[idx(e.from)] << " -> " << kNames[idx(e.to)] << " [label=\"" << e.label << "\"];\n";
+  o << "  // any active state -> ABORTED on an abort command or an unsafe depth, altitude or navigation loss\n}\n";
+  return o.str();
+}
+
+}  // namespace dockline::guidance

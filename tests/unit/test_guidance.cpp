@@ -1,0 +1,278 @@
+// The docking sequence against a small kinematic world written here: the vehicle moves
+// straight to each request at its speed limit and the sensors report the dock inside
+// their ranges. Each failure path is driven by switching one sensor off (or freezing the
+// vehicle) at a chosen state.
+#include <catch2/catch.hpp>
+
+#include <functional>
+
+#include "dockline/guidance/docking_sequence.hpp"
+
+using namespace dockline::guidance;
+
+namespace {
+
+struct KinematicWorld {
+  Config cfg;
+  DockingSequence seq{cfg};
+  Eigen::Vector3d veh{-50, 0, 3};
+  Eigen::Vector3d dock{0, 0, 2.5};
+  double t = 0, dt = 0.1;
+  bool fls = true, led = true, aruco = true, em = true, nav = true, frozen = false, magnet = true;
+  bool latched = false;
+  Observation o;
+  Request last;
+
+  explicit KinematicWorld(Config c = {}) : cfg(c), seq(c) {}
+
+  void step() {
+    t += dt;
+    // Vehicle: straight to the request at its speed limit; z free -> buoyancy lifts it.
+    if (latched) {
+      veh.z() = std::max(0.5, veh.z() - 0.2 * dt);  // the winch retrieves it
+    } else if (last.active && !frozen) {
+      Eigen::Vector3d d = last.position - veh;
+      if (last.disable[2]) d.z() = 0;
+      const double v = last.max_speed > 0 ? last.max_speed : 1.0;
+      if (d.norm() > v * dt) d *= v * dt / d.norm();
+      veh += d;
+      if (last.disable[2]) veh.z() -= 0.03 * dt;
+    }
+    const Eigen::Vector3d plate = veh - Eigen::Vector3d(0, 0, cfg.latch_plate_above_origin);
+    const Eigen::Vector3d magnet_face = dock + Eigen::Vector3d(0, 0, cfg.magnet_below_centre);
+    if (magnet && (plate - magnet_face).head<2>().norm() < 0.10 && std::abs(plate.z() - magnet_face.z()) < 0.03) latched = true;
+    // Observations.
+    o.t = t;
+    if (nav) o.nav_valid = true, o.nav_t = t, o.position = veh, o.altitude = 20 - veh.z();
+    const double r = (dock - veh).norm(), h = (dock - veh).head<2>().norm();
+    const bool ahead = dock.x() - veh.x() > 0.5;
+    auto fix = [&](FixKind k) { o.fix_t[static_cast<int>(k)] = t; };
+    if (fls && r < 50 && ahead) fix(FixKind::FlsOnly);
+    if (led && r < 30 && r > 2 && ahead) fix(FixKind::FlsFlc);
+    if (aruco && r < 4 && ahead) fix(FixKind::Aruco);
+    if (fls || led || aruco) {
+      if (r < 50) o.dock_valid = true, o.dock = dock, o.dock_t = t;
+    }
+    if (em && h < 2.0 && std::abs(dock.z() - veh.z()) < 1.5) {
+      o.em_valid = true, o.em_t = t, o.em_beacon = dock;
+    } else {
+      o.em_valid = false;
+    }
+    o.latched = latched;
+    if (latched) o.latched_t = t;
+    last = seq.step(o);
+  }
+  // Runs until `pred` or the time limit; returns whether pred became true.
+  bool run_until(const std::function<bool()>& pred, double limit_s = 1500) {
+    for (double end = t + limit_s; t < end;) {
+      step();
+      if (pred()) return true;
+    }
+    return false;
+  }
+  bool reach(State s, double limit_s = 1500) {
+    return run_until([&] { return seq.state() == s; }, limit_s);
+  }
+};
+
+}  // namespace
+
+TEST_CASE("the nominal sequence runs from GOTO to RECOVERED in the paper's order") {
+  KinematicWorld w;
+  REQUIRE_FALSE(w.seq.command(Command::Start, 0));
+  std::vector<State> seen{w.seq.state()};
+  REQUIRE(w.run_until([&] {
+    if (seen.back() != w.seq.state()) seen.push_back(w.seq.state());
+    return w.seq.state() == State::Recovered || w.seq.state() == State::Failed || w.seq.state() == State::Aborted;
+  }));
+  const std::vector<State> expect{State::Goto,     State::FlsDetect, State::BulbDetect,      State::ArucoDetect,
+                                  State::Handshake, State::Descend,  State::Advance,         State::TrackEm,
+                                  State::MissionComplete, State::Latched, State::Recovered};
+  CHECK(seen == expect);
+  CHECK(w.seq.retries() == 0);
+}
+
+TEST_CASE("close-field speeds are at most 0.1 m/s and the lift switches the vertical thruster off") {
+  KinematicWorld w;
+  w.seq.command(Command::Start, 0);
+  double max_close = 0;
+  bool z_off_in_complete = false;
+  w.run_until([&] {
+    const State s = w.seq.state();
+    if (s >= State::Handshake && s <= State::MissionComplete && !w.seq.backing_off())
+      max_close = std::max(max_close, w.last.max_speed);
+    if (s == State::MissionComplete) z_off_in_complete = w.last.disable[2] && !w.last.disable[0];
+    return s == State::Latched;
+  });
+  CHECK(max_close <= 0.1 + 1e-12);
+  CHECK(z_off_in_complete);
+}
+
+TEST_CASE("DESCEND goes to 0.5 m below the magnet, in front of the component") {
+  KinematicWorld w;
+  w.seq.command(Command::Start, 0);
+  REQUIRE(w.reach(State::Advance));
+  const double plate = w.veh.z() - w.cfg.latch_plate_above_origin;
+  CHECK(plate - (w.dock.z() + w.cfg.magnet_below_centre) == Approx(0.5).margin(0.1));
+  CHECK(w.dock.x() - w.veh.x() == Approx(w.cfg.handshake_distance).margin(0.4));
+}
+
+// One row per failure path: reach `at`, break something, expect `next` with a reason.
+struct FailureRow {
+  const char* name;
+  State at;
+  std::function<void(KinematicWorld&)> breaker;
+  State next;
+  const char* reason;
+};
+
+TEST_CASE("every lost detection and timeout backs off to the previous state and counts a retry") {
+  const std::vector<FailureRow> rows = {
+      {"sonar lost in FLS_DETECT", State::FlsDetect, [](KinematicWorld& w) { w.fls = w.led = w.aruco = false; },
+       State::Goto, "sonar detection lost"},
+      {"light lost in BULB_DETECT", State::BulbDetect, [](KinematicWorld& w) { w.led = w.aruco = false; },
+       State::FlsDetect, "light lost"},
+      {"markers lost in ARUCO_DETECT", State::ArucoDetect, [](KinematicWorld& w) { w.aruco = false; },
+       State::BulbDetect, "ArUco markers lost"},
+      {"markers lost in HANDSHAKE", State::Handshake, [](KinematicWorld& w) { w.aruco = false; }, State::ArucoDetect,
+       "ArUco markers lost"},
+      {"stuck in DESCEND", State::Descend, [](KinematicWorld& w) { w.frozen = true; }, State::Handshake, "timed out"},
+      {"no beacon in ADVANCE", State::Advance, [](KinematicWorld& w) { w.em = false; }, State::Descend, "timed out"},
+      {"EM lost in TRACK_EM", State::TrackEm, [](KinematicWorld& w) { w.em = false; }, State::Advance, "EM fix lost"},
+      {"no latch in MISSION_COMPLETE", State::MissionComplete, [](KinematicWorld& w) { w.magnet = false; },
+       State::TrackEm, "rose past the magnet"},
+      {"latch lost in LATCHED", State::Latched, [](KinematicWorld& w) { w.latched = false, w.magnet = false; },
+       State::TrackEm, "no longer reports the latch"},
+  };
+  for (auto& row : rows) {
+    SECTION(row.name) {
+      KinematicWorld w;
+      w.seq.command(Command::Start, 0);
+      REQUIRE(w.reach(row.at));
+      row.breaker(w);
+      REQUIRE(w.run_until([&] { return w.seq.state() != row.at; }));
+      CHECK(w.seq.state() == row.next);
+      CHECK(w.seq.retries() == 1);
+      CHECK_THAT(w.seq.last_reason(), Catch::Contains(row.reason));
+    }
+  }
+}
+
+TEST_CASE("a retry first returns to the position where the previous state began") {
+  KinematicWorld w;
+  w.seq.command(Command::Start, 0);
+  REQUIRE(w.reach(State::ArucoDetect));
+  const Eigen::Vector3d entry = w.veh;  // ARUCO_DETECT entered at this step
+  REQUIRE(w.reach(State::Handshake));
+  w.aruco = false;
+  REQUIRE(w.reach(State::ArucoDetect));
+  w.aruco = true;
+  REQUIRE(w.run_until([&] { return !w.seq.backing_off(); }, 200));
+  CHECK((w.veh - entry).norm() < w.cfg.backoff_tolerance + 0.05);
+}
+
+TEST_CASE("retries exhausted end in FAILED at the safe position and depth") {
+  Config c;
+  c.max_retries = 2;
+  KinematicWorld w(c);
+  w.seq.command(Command::Start, 0);
+  REQUIRE(w.reach(State::TrackEm));
+  w.em = false;
+  REQUIRE(w.reach(State::Failed, 3000));
+  CHECK(w.seq.retries() == 3);
+  CHECK_THAT(w.seq.last_reason(), Catch::Contains("retries exhausted"));
+  w.run_until([] { return false; }, 300);
+  CHECK(w.veh.z() == Approx(c.safe_depth).margin(0.05));
+  CHECK((w.veh - w.dock).head<2>().norm() == Approx(c.safe_standoff).margin(0.3));
+  CHECK(w.last.safety);
+}
+
+TEST_CASE("an abort command wins in any state and the request goes out at safety priority") {
+  for (State at : {State::Goto, State::FlsDetect, State::Handshake, State::TrackEm, State::MissionComplete}) {
+    KinematicWorld w;
+    w.seq.command(Command::Start, 0);
+    REQUIRE(w.reach(at));
+    CHECK_FALSE(w.seq.command(Command::Abort, w.t));
+    w.step();
+    CHECK(w.seq.state() == State::Aborted);
+    CHECK(w.last.active);
+    CHECK(w.last.safety);
+  }
+}
+
+TEST_CASE("unsafe depth, low altitude and lost navigation abort the mission") {
+  SECTION("depth") {
+    Config c;
+    c.max_depth = 3.2;  // DESCEND's hold depth (about 3.37 m) is deeper than this
+    KinematicWorld w(c);
+    w.seq.command(Command::Start, 0);
+    REQUIRE(w.reach(State::Aborted));
+    CHECK_THAT(w.seq.last_reason(), Catch::Contains("unsafe depth"));
+  }
+  SECTION("altitude") {
+    KinematicWorld w;
+    w.seq.command(Command::Start, 0);
+    w.step();
+    w.o.altitude = 0.5;
+    w.nav = false;  // keep the low altitude in the next observation
+    w.o.nav_t = w.t + w.dt;
+    w.t += w.dt;
+    w.o.t = w.t;
+    w.seq.step(w.o);
+    CHECK(w.seq.state() == State::Aborted);
+    CHECK_THAT(w.seq.last_reason(), Catch::Contains("unsafe altitude"));
+  }
+  SECTION("navigation") {
+    KinematicWorld w;
+    w.seq.command(Command::Start, 0);
+    REQUIRE(w.reach(State::FlsDetect));
+    w.nav = false;
+    REQUIRE(w.reach(State::Aborted, 10));
+    CHECK_THAT(w.seq.last_reason(), Catch::Contains("navigation lost"));
+  }
+}
+
+TEST_CASE("a state that outlives its timeout fails over") {
+  Config c;
+  c.timeout[static_cast<int>(State::Goto)] = 5;
+  KinematicWorld w(c);
+  w.fls = w.led = w.aruco = false;
+  w.seq.command(Command::Start, 0);
+  REQUIRE(w.run_until([&] { return w.seq.retries() == 1; }, 20));
+  CHECK(w.seq.state() == State::Goto);
+  CHECK_THAT(w.seq.last_reason(), Catch::Contains("GOTO timed out"));
+}
+
+TEST_CASE("commands that do not apply are refused with a reason; reset and retry work") {
+  KinematicWorld w;
+  CHECK(w.seq.command(Command::Abort, 0).value_or("").find("nothing to abort") != std::string::npos);
+  CHECK(w.seq.command(Command::Retry, 0).has_value());
+  CHECK_FALSE(w.seq.command(Command::Start, 0));
+  CHECK(w.seq.command(Command::Start, 0).value_or("").find("running") != std::string::npos);
+  REQUIRE(w.reach(State::TrackEm));
+  w.seq.command(Command::Abort, w.t);
+  w.step();
+  CHECK_FALSE(w.seq.command(Command::Retry, w.t));
+  CHECK(w.seq.state() == State::Advance);
+  CHECK_FALSE(w.seq.command(Command::Reset, w.t));
+  w.step();
+  CHECK(w.seq.state() == State::Idle);
+  CHECK_FALSE(w.last.active);
+}
+
+TEST_CASE("START may carry the last known dock position") {
+  KinematicWorld w;
+  w.dock = {10, 20, 3.0};
+  w.seq.command(Command::Start, 0, Eigen::Vector3d(10, 20, 3.0));
+  w.step();
+  CHECK(w.last.position.x() == Approx(10));
+  CHECK(w.last.position.y() == Approx(20));
+  CHECK(w.last.position.z() == Approx(w.cfg.approach_depth));
+  REQUIRE(w.reach(State::Recovered));
+}
+
+TEST_CASE("the graph has every state and the dot text highlights the active one") {
+  std::string dot = to_dot(State::TrackEm);
+  for (int i = 0; i < kStateCount; ++i) CHECK(dot.find(state_name(static_cast<State>(i))) != std::string::npos);
+  CHECK(dot.find("TRACK_EM [fillcolor=\"#f5c242\"") != std::string::npos);
+}

@@ -1,0 +1,562 @@
+// dockline mission run | montecarlo, guidance graph: the SIL docking mission as the main
+// job. `mission run` launches bringup/sim.launch.yaml (simulator, simulated camera,
+// vehicle and dock computers as separate processes), starts the mission over DDS,
+// watches it against the ground truth and writes a report.
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <random>
+#include <thread>
+
+#include <yaml-cpp/yaml.h>
+
+#include "cli.hpp"
+#include "dockline/bringup/launch.hpp"
+#include "dockline/core/error.hpp"
+#include "dockline/core/executor.hpp"
+#include "dockline/core/pubsub.hpp"
+#include "dockline/core/runtime.hpp"
+#include "dockline/guidance/docking_sequence.hpp"
+#include "dockline/sim/scenario.hpp"
+#include "dockline/topics.hpp"
+#include "plot_trajectory.hpp"
+
+namespace fs = std::filesystem;
+
+namespace dockline::cli {
+
+namespace m = topics::m;
+using guidance::State;
+
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+
+std::string self_exe() {
+  char buf[4096];
+  ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) throw Error("cannot find the dockline executable");
+  return std::string(buf, static_cast<size_t>(n));
+}
+
+// Starts `argv` in its own process group with stdout+stderr to `log`.
+pid_t spawn(const std::vector<std::string>& argv, const std::string& log) {
+  pid_t pid = fork();
+  if (pid < 0) throw Error("fork failed");
+  if (pid == 0) {
+    setpgid(0, 0);
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    FILE* f = std::fopen(log.c_str(), "w");
+    if (f) {
+      dup2(fileno(f), 1);
+      dup2(fileno(f), 2);
+    }
+    std::vector<char*> a;
+    for (auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
+    a.push_back(nullptr);
+    execv(a[0], a.data());
+    _exit(127);
+  }
+  setpgid(pid, pid);
+  return pid;
+}
+
+// Stops a launcher: SIGINT (it shuts its processes down), then SIGKILL to the group.
+int stop(pid_t pid, double timeout_s) {
+  int status = 0;
+  kill(pid, SIGINT);
+  for (double t = 0; t < timeout_s; t += 0.1) {
+    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  kill(-pid, SIGKILL);
+  waitpid(pid, &status, 0);
+  return 137;
+}
+
+std::string tail_of(const std::string& path, size_t lines) {
+  std::ifstream in(path);
+  std::vector<std::string> all;
+  for (std::string l; std::getline(in, l);) all.push_back(l);
+  std::string out;
+  for (size_t i = all.size() > lines ? all.size() - lines : 0; i < all.size(); ++i) out += "  " + all[i] + "\n";
+  return out;
+}
+
+std::string fmt(const char* f, double x) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, x);
+  return b;
+}
+
+struct MissionOptions {
+  std::string scenario;
+  std::optional<uint64_t> seed;
+  double speed = 2.0;
+  std::string report;
+  double timeout_s = 0;  // wall; 0: from the scenario's duration
+  bool quiet = false;
+};
+
+struct MissionResult {
+  std::string result = "failed";
+  double time_s = NAN, final_offset_m = NAN, contact_speed_mps = 0;
+  int retries = 0, hard_contacts = 0;
+  std::string reason;
+};
+
+// Rewrites the scenario with overrides (seed, Monte Carlo draws) into the report folder.
+std::string derived_scenario(const std::string& src, const std::string& dir, const std::function<void(YAML::Node&)>& edit) {
+  YAML::Node n;
+  try {
+    n = YAML::LoadFile(src);
+  } catch (const YAML::Exception& e) {
+    throw Error(src + ": " + e.what());
+  }
+  edit(n);
+  const std::string out = dir + "/scenario.yaml";
+  std::ofstream f(out);
+  f << "# derived from " << src << " by dockline mission\n" << YAML::Dump(n) << "\n";
+  f.close();
+  if (!f) throw Error("cannot write " + out);
+  sim::load_scenario(out);  // validates the result with file:line errors
+  return out;
+}
+
+MissionResult run_mission(const MissionOptions& o) {
+  fs::create_directories(o.report);
+  const std::string report = fs::absolute(o.report).string();
+  sim::Scenario base = sim::load_scenario(o.scenario);  // clear errors before anything starts
+  const std::string scen = derived_scenario(o.scenario, report, [&](YAML::Node& n) {
+    if (o.seed) n["seed"] = *o.seed;
+  });
+  const sim::Scenario sc = sim::load_scenario(scen);
+  const double speed = o.speed;
+  // Where the mission expects the dock: the scenario's platform position and component depth.
+  char lk[128];
+  std::snprintf(lk, sizeof lk, "[%.3f, %.3f, %.3f]", sc.dock_ne.x(), sc.dock_ne.y(), sc.component_depth);
+  const std::string share = bringup::share_dir();
+  if (!getenv("CYCLONEDDS_URI")) setenv("CYCLONEDDS_URI", ("file://" + share + "/config/dds/loopback.xml").c_str(), 1);
+  const std::string log = report + "/launch.log";
+  std::vector<std::string> argv = {self_exe(), "launch", share + "/bringup/sim.launch.yaml", "scenario:=" + scen,
+                                   "speed:=" + fmt("%.3f", speed), "camera_fps:=" + fmt("%.2f", 4.0 * std::max(speed, 0.25)),
+                                   "dock_depth:=" + fmt("%.3f", sc.component_depth), std::string("last_known_dock:=") + lk};
+  if (!o.quiet)
+    std::fprintf(stderr, "mission: scenario %s (seed %llu), speed %.1f, report %s\n", o.scenario.c_str(),
+                 static_cast<unsigned long long>(sc.seed), speed, report.c_str());
+  init_runtime("mission");
+  Executor exec("mission", Runtime::get().clock());
+
+  std::mutex mu;
+  TrajectoryData traj;
+  traj.title = "dockline mission: " + sc.name + " (seed " + std::to_string(sc.seed) + ")";
+  std::optional<m::MissionStatus> status_copy;
+  int state = -1, retries = 0;
+  std::string state_name = "-", reason;
+  uint64_t last_request_id = 0;
+  bool command_ok = false;
+  double sim_t = 0, start_t = NAN, latch_t = NAN, final_offset = NAN, approach_offset = NAN, max_contact = 0, dist = NAN;
+  int hard = 0;
+  bool was_contact = false;
+  const double plate_z = 0.115, magnet_z = 0.25;  // vehicle latch plate above its origin, magnet below the centre
+  Subscription<m::MissionStatus> s_status("/vehicle/mission/status", topics::kMissionStatus.qos, exec,
+                                          [&](const MsgPtr<m::MissionStatus>& s) {
+                                            std::lock_guard lk(mu);
+                                            state = s->state;
+                                            retries = static_cast<int>(s->retries);
+                                            reason = std::string(get_string(s->message));
+                                            last_request_id = s->last_request_id;
+                                            command_ok = s->last_command_ok;
+                                          });
+  Subscription<m::GuidanceState> s_state("/vehicle/guidance/state", topics::kGuidanceState.qos, exec,
+                                         [&](const MsgPtr<m::GuidanceState>& s) {
+                                           std::lock_guard lk(mu);
+                                           std::string n(get_string(s->state_name));
+                                           if (n != state_name && !traj.vehicle_truth.empty())
+                                             traj.events.push_back({traj.vehicle_truth.back(), fmt("%6.1f s  ", sim_t) + n});
+                                           state_name = n;
+                                           Eigen::Vector3d g(s->goal_position[0], s->goal_position[1], s->goal_position[2]);
+                                           if (traj.goals.empty() || (traj.goals.back() - g).norm() > 0.05) traj.goals.push_back(g);
+                                         });
+  Subscription<m::GroundTruth> s_truth(topics::kGroundTruth.name, topics::kGroundTruth.qos, exec,
+                                       [&](const MsgPtr<m::GroundTruth>& g) {
+                                         std::lock_guard lk(mu);
+                                         sim_t = static_cast<double>(g->header.stamp_ns) * 1e-9;
+                                         Eigen::Vector3d v(g->vehicle_position[0], g->vehicle_position[1], g->vehicle_position[2]);
+                                         Eigen::Vector3d d(g->dock_position[0], g->dock_position[1], g->dock_position[2]);
+                                         if (traj.vehicle_truth.empty() || (traj.vehicle_truth.back() - v).norm() > 0.05) {
+                                           traj.vehicle_truth.push_back(v);
+                                           traj.dock_truth.push_back(d);
+                                         }
+                                         dist = (v - d).norm();
+                                         if (g->contact && !was_contact) {
+                                           max_contact = std::max(max_contact, g->contact_speed);
+                                           if (g->contact_speed > 0.15) ++hard;
+                                         }
+                                         was_contact = g->contact;
+                                         // Offset of the latch plate from the magnet's axis just before the
+                                         // latch (once latched, the sim holds the plate on the magnet).
+                                         const Eigen::Vector3d plate = v - Eigen::Vector3d(0, 0, plate_z);
+                                         const Eigen::Vector3d mag = d + Eigen::Vector3d(0, 0, magnet_z);
+                                         if (!g->latched) approach_offset = (plate - mag).head<2>().norm();
+                                         if (g->latched && std::isnan(latch_t)) {
+                                           latch_t = sim_t;
+                                           final_offset = approach_offset;
+                                         }
+                                       });
+  Subscription<m::DockFix> s_fix("/vehicle/dock/fix", topics::kDockFix.qos, exec, [&](const MsgPtr<m::DockFix>& f) {
+    std::lock_guard lk(mu);
+    if (f->source < 4) traj.fixes[f->source].push_back({f->position_ned[0], f->position_ned[1], f->position_ned[2]});
+  });
+  Subscription<m::DockEstimate> s_est("/vehicle/dock/estimate", topics::kDockEstimate.qos, exec,
+                                      [&](const MsgPtr<m::DockEstimate>& e) {
+                                        std::lock_guard lk(mu);
+                                        if (e->valid) traj.estimates.push_back({e->position[0], e->position[1], e->position[2]});
+                                      });
+  Subscription<m::NavState> s_nav("/vehicle/nav/state", topics::kNavState.qos, exec, [&](const MsgPtr<m::NavState>& n) {
+    std::lock_guard lk(mu);
+    Eigen::Vector3d p(n->north, n->east, n->depth);
+    if (traj.vehicle_nav.empty() || (traj.vehicle_nav.back() - p).norm() > 0.05) traj.vehicle_nav.push_back(p);
+  });
+  Publisher<m::MissionCommand> cmd_pub("/vehicle/mission/command", topics::kMissionCommand.qos);
+
+  exec.start_thread();
+  const pid_t launcher = spawn(argv, log);
+  auto prev_sigint = std::signal(SIGINT, [](int) { g_interrupted = true; });
+  const auto wall0 = std::chrono::steady_clock::now();
+  auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(); };
+  const double wall_limit = o.timeout_s > 0 ? o.timeout_s : sc.duration_s / std::max(speed, 0.1) * 3 + 120;
+  uint64_t attempt_id = static_cast<uint64_t>(getpid()) * 1000, request_id = 0;
+  bool started = false;
+  double last_send = -1, last_print = -1, recovered_wait_from = NAN;
+  MissionResult r;
+  const bool tty = isatty(2);
+  int launcher_status = 0;
+  bool launcher_gone = false;
+  for (;;) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    if (waitpid(launcher, &launcher_status, WNOHANG) == launcher) {
+      launcher_gone = true;
+      break;
+    }
+    if (g_interrupted) {
+      r.reason = "interrupted";
+      break;
+    }
+    if (wall() > wall_limit) {
+      r.reason = "no result within " + fmt("%.0f", wall_limit) + " s wall time";
+      break;
+    }
+    std::lock_guard lk(mu);
+    // START until the guidance echoes the request (it may not be up yet).
+    if (!started && state >= 0 && wall() - last_send > 1.0) {
+      if (request_id != 0 && last_request_id == request_id && command_ok) {
+        started = true;
+        start_t = sim_t;
+      } else if (request_id != 0 && last_request_id == request_id && wall() > 60) {
+        r.reason = "START refused: " + reason;
+        break;
+      } else {
+        auto c = make_msg<m::MissionCommand>();
+        c->request_id = ++attempt_id;
+        request_id = attempt_id;
+        c->command = dockline_msgs_msg_dds__MissionCommand__COMMAND_START;
+        set_string(c->client, "dockline mission run");
+        set_string(c->argument, "");
+        cmd_pub.publish(std::move(c));
+        last_send = wall();
+      }
+    }
+    if (!o.quiet && wall() - last_print >= (tty ? 0.5 : 5.0)) {
+      last_print = wall();
+      std::fprintf(stderr, "%s[%-16s] sim %6.1f s  distance to dock %6.2f m  retries %d%s", tty ? "\r" : "",
+                   state_name.c_str(), sim_t, dist, retries, tty ? "   " : "\n");
+    }
+    if (!started) continue;
+    const auto s = static_cast<State>(state);
+    if (s == State::Aborted || s == State::Failed) {
+      r.result = s == State::Aborted ? "aborted" : "failed";
+      r.reason = reason;
+      break;
+    }
+    if (s == State::Recovered) {
+      r.result = "docked";
+      r.reason = reason;
+      break;
+    }
+    if (s == State::Latched && std::isnan(recovered_wait_from)) recovered_wait_from = sim_t;
+    // Docked at the latch; give the winch a while to lift it to the platform.
+    if (!std::isnan(recovered_wait_from) && sim_t - recovered_wait_from > 60) {
+      r.result = "docked";
+      r.reason = "latched; not lifted to the platform within 60 s";
+      break;
+    }
+    if (sim_t >= sc.duration_s - 0.5) {
+      r.reason = "scenario duration reached in " + state_name;
+      break;
+    }
+  }
+  if (!o.quiet && tty) std::fputc('\n', stderr);
+  std::signal(SIGINT, prev_sigint);
+  exec.stop();
+  if (launcher_gone) {
+    if (r.reason.empty()) r.reason = "the launch ended early (exit " + std::to_string(WEXITSTATUS(launcher_status)) + ")";
+    std::fprintf(stderr, "mission: the launch ended before the mission did; last lines of %s:\n%s", log.c_str(),
+                 tail_of(log, 15).c_str());
+  } else {
+    stop(launcher, 25);
+  }
+  {
+    std::lock_guard lk(mu);
+    r.retries = retries;
+    r.contact_speed_mps = max_contact;
+    r.hard_contacts = hard;
+    r.final_offset_m = final_offset;
+    const double end_t = !std::isnan(latch_t) ? latch_t : sim_t;
+    r.time_s = std::isnan(start_t) ? NAN : end_t - start_t;
+    if (r.result != "docked" && !std::isnan(latch_t)) r.result = "docked";  // the truth says it latched
+    try {
+      plot_trajectory(traj, report + "/trajectory.png");
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "mission: no trajectory plot: %s\n", e.what());
+    }
+  }
+  YAML::Emitter j;
+  j << YAML::DoubleQuoted << YAML::Flow << YAML::BeginMap;
+  j << YAML::Key << "result" << YAML::Value << r.result << YAML::Key << "reason" << YAML::Value << r.reason;
+  auto num = [&](const char* k, double v) {
+    j << YAML::Key << k << YAML::Value;
+    if (std::isfinite(v)) j << v;
+    else j << YAML::_Null();
+  };
+  num("time_s", r.time_s);
+  num("final_offset_m", r.final_offset_m);
+  num("contact_speed_mps", r.contact_speed_mps);
+  j << YAML::Key << "hard_contacts" << YAML::Value << r.hard_contacts << YAML::Key << "retries" << YAML::Value << r.retries;
+  j << YAML::Key << "scenario" << YAML::Value << scen << YAML::Key << "seed" << YAML::Value << sc.seed;
+  j << YAML::Key << "speed" << YAML::Value << speed << YAML::EndMap;
+  std::ofstream(report + "/metrics.json") << j.c_str() << "\n";
+  (void)base;
+  return r;
+}
+
+void print_result(const MissionResult& r) {
+  std::printf("mission result=%s time_s=%.1f final_offset_m=%.3f contact_speed_mps=%.3f retries=%d\n", r.result.c_str(),
+              r.time_s, r.final_offset_m, r.contact_speed_mps, r.retries);
+  std::fflush(stdout);
+}
+
+int mission_run(Args& a) {
+  MissionOptions o;
+  o.scenario = a.option("--scenario").value_or("");
+  if (o.scenario.empty()) throw Error("usage: dockline mission run --scenario FILE [--seed N] [--speed X] [--report DIR]");
+  if (auto s = a.option("--seed")) o.seed = static_cast<uint64_t>(std::stoull(*s));
+  o.speed = a.number("--speed", 2.0, 0.1, 20);
+  o.report = a.option("--report").value_or("mission-report");
+  o.timeout_s = a.number("--timeout", 0, 0, 86400);
+  o.quiet = a.flag("--quiet");
+  a.no_more_options();
+  MissionResult r = run_mission(o);
+  if (!o.quiet) std::fprintf(stderr, "mission: %s (%s); report in %s\n", r.result.c_str(), r.reason.c_str(), o.report.c_str());
+  print_result(r);
+  return r.result == "docked" ? 0 : 1;
+}
+
+// --- Monte Carlo ------------------------------------------------------------------
+
+double percentile(std::vector<double> v, double p) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(std::ceil(p * static_cast<double>(v.size())) - 1))];
+}
+
+int mission_montecarlo(Args& a) {
+  const std::string scenario = a.option("--scenario").value_or("");
+  if (scenario.empty()) throw Error("usage: dockline mission montecarlo --scenario FILE --runs N --seed S [--jobs J]");
+  const int runs = static_cast<int>(a.number("--runs", 10, 1, 10000));
+  const auto seed = static_cast<uint64_t>(a.number("--seed", 1, 0, 1e15));
+  const int jobs = static_cast<int>(a.number("--jobs", 1, 1, 16));
+  const double speed = a.number("--speed", 2.0, 0.1, 20);
+  const std::string out = a.option("--report").value_or("montecarlo-report");
+  a.no_more_options();
+  sim::load_scenario(scenario);
+  fs::create_directories(out);
+  // Jobs run side by side only in network namespaces of their own (each has its own
+  // loopback, so each simulated camera can serve on 127.0.0.1 and DDS never mixes).
+  const bool netns = jobs > 1;
+  if (netns && (geteuid() != 0 || std::system("command -v unshare >/dev/null && command -v ip >/dev/null") != 0))
+    throw Error("--jobs > 1 runs each mission in its own network namespace: needs root, unshare and ip");
+  struct Run {
+    int k;
+    pid_t pid = 0;
+    std::string dir;
+    MissionResult r;
+    bool done = false;
+  };
+  std::vector<Run> all;
+  std::mt19937_64 rng(seed);
+  for (int k = 0; k < runs; ++k) {
+    Run run{k};
+    run.dir = out + "/run_" + std::to_string(k);
+    fs::create_directories(run.dir);
+    // Draws within the ranges: currents up to 0.3 m/s, Hs up to 1 m, turbidity,
+    // dock depth 2-5 m, start 30-60 m from the dock at any bearing.
+    std::uniform_real_distribution<double> U(0, 1);
+    const double cur = 0.3 * U(rng), cdir = 2 * M_PI * U(rng), hs = 1.0 * U(rng), att = 0.05 + 0.35 * U(rng);
+    const double depth = 2.0 + 3.0 * U(rng), dist = 30 + 30 * U(rng), bearing = 2 * M_PI * U(rng), wdir = 2 * M_PI * U(rng);
+    const uint64_t s = rng();
+    derived_scenario(scenario, run.dir, [&](YAML::Node& n) {
+      n["seed"] = s % 1000000007ULL;
+      n["current"]["north"] = cur * std::cos(cdir);
+      n["current"]["east"] = cur * std::sin(cdir);
+      n["waves"]["hs"] = hs;
+      n["waves"]["direction_deg"] = wdir * 180 / M_PI;
+      n["water"]["attenuation"] = att;
+      n["dock"]["component_depth"] = depth;
+      const double dn = n["dock"]["north"] ? n["dock"]["north"].as<double>() : 0.0;
+      const double de = n["dock"]["east"] ? n["dock"]["east"].as<double>() : 0.0;
+      n["vehicle"]["start"]["north"] = dn + dist * std::cos(bearing);
+      n["vehicle"]["start"]["east"] = de + dist * std::sin(bearing);
+      n["vehicle"]["start"]["depth"] = 3.0;
+      n["vehicle"]["start"]["yaw_deg"] = 360 * U(rng);
+      n["duration"] = std::max(n["duration"] ? n["duration"].as<double>() : 300.0, 600.0);
+    });
+    all.push_back(run);
+  }
+  const std::string exe = self_exe();
+  auto launch_run = [&](Run& run) {
+    std::vector<std::string> cmd = {exe, "mission", "run", "--scenario", run.dir + "/scenario.yaml", "--speed",
+                                    fmt("%.3f", speed), "--report", run.dir, "--quiet"};
+    if (netns) {
+      std::string line = "ip link set lo up && exec";
+      for (auto& c : cmd) line += " '" + c + "'";
+      cmd = {"/usr/bin/unshare", "--net", "/bin/sh", "-c", line};
+    }
+    run.pid = spawn(cmd, run.dir + "/mission.log");
+  };
+  auto parse = [&](Run& run) {
+    std::ifstream in(run.dir + "/mission.log");
+    std::string line, last;
+    while (std::getline(in, line))
+      if (line.rfind("mission result=", 0) == 0) last = line;
+    MissionResult r;
+    if (last.empty()) {
+      r.result = "failed";
+      r.reason = "no result line (see mission.log)";
+    } else {
+      char res[32] = {0};
+      std::sscanf(last.c_str(), "mission result=%31s time_s=%lf final_offset_m=%lf contact_speed_mps=%lf retries=%d", res,
+                  &r.time_s, &r.final_offset_m, &r.contact_speed_mps, &r.retries);
+      r.result = res;
+    }
+    try {
+      YAML::Node j = YAML::LoadFile(run.dir + "/metrics.json");
+      r.hard_contacts = j["hard_contacts"].as<int>();
+    } catch (const std::exception&) {
+    }
+    run.r = r;
+    run.done = true;
+  };
+  size_t next = 0, finished = 0;
+  std::vector<Run*> running;
+  auto prev = std::signal(SIGINT, [](int) { g_interrupted = true; });
+  while (finished < all.size() && !g_interrupted) {
+    while (running.size() < static_cast<size_t>(jobs) && next < all.size()) {
+      launch_run(all[next]);
+      running.push_back(&all[next++]);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    for (auto it = running.begin(); it != running.end();) {
+      int st;
+      if (waitpid((*it)->pid, &st, WNOHANG) == (*it)->pid) {
+        parse(**it);
+        ++finished;
+        it = running.erase(it);
+      } else {
+        ++it;
+      }
+    }
+    int docked = 0;
+    for (auto& r : all) docked += r.done && r.r.result == "docked";
+    const int bar = static_cast<int>(40.0 * static_cast<double>(finished) / static_cast<double>(all.size()));
+    std::fprintf(stderr, "\r[%s%s] %zu/%zu runs, %d docked ", std::string(bar, '#').c_str(),
+                 std::string(40 - bar, '.').c_str(), finished, all.size(), docked);
+  }
+  std::fputc('\n', stderr);
+  for (auto* r : running) stop(r->pid, 25);
+  std::signal(SIGINT, prev);
+  int docked = 0, aborted = 0, failed = 0, hard = 0;
+  std::vector<double> times, offsets;
+  std::ofstream table(out + "/runs.tsv");
+  table << "run\tresult\ttime_s\tfinal_offset_m\tcontact_speed_mps\tretries\thard_contacts\n";
+  for (auto& r : all) {
+    if (!r.done) continue;
+    docked += r.r.result == "docked", aborted += r.r.result == "aborted", failed += r.r.result == "failed";
+    hard += r.r.hard_contacts;
+    if (r.r.result == "docked") times.push_back(r.r.time_s), offsets.push_back(r.r.final_offset_m);
+    table << r.k << "\t" << r.r.result << "\t" << r.r.time_s << "\t" << r.r.final_offset_m << "\t" << r.r.contact_speed_mps
+          << "\t" << r.r.retries << "\t" << r.r.hard_contacts << "\n";
+  }
+  std::printf("montecarlo runs=%zu docked=%d aborted=%d failed=%d hard_contacts=%d time_p50_s=%.1f time_p95_s=%.1f offset_p95_m=%.3f\n",
+              finished, docked, aborted, failed, hard, percentile(times, 0.5), percentile(times, 0.95),
+              percentile(offsets, 0.95));
+  return g_interrupted ? 130 : 0;
+}
+
+}  // namespace
+
+int cmd_mission(Args a) {
+  const std::string what = a.rest().empty() ? "" : a.rest()[0];
+  if (!a.rest().empty()) a.rest().erase(a.rest().begin());
+  if (what == "run") return mission_run(a);
+  if (what == "montecarlo") return mission_montecarlo(a);
+  throw Error("usage: dockline mission run --scenario FILE [--seed N] [--speed X] [--report DIR]\n"
+              "       dockline mission montecarlo --scenario FILE --runs N --seed S [--jobs J]");
+}
+
+int cmd_guidance(Args a) {
+  if (a.rest().empty() || a.rest()[0] != "graph") throw Error("usage: dockline guidance graph -o FILE.png|FILE.dot [--wait S]");
+  a.rest().erase(a.rest().begin());
+  const std::string out = a.option("-o").value_or("");
+  const double wait = a.number("--wait", 2.0, 0, 60);
+  const std::string ns = a.option("--ns").value_or("vehicle");
+  a.no_more_options();
+  if (out.empty()) throw Error("guidance graph: -o FILE.png or FILE.dot needed");
+  // The active state, when a guidance component is running (its state is latched).
+  std::optional<State> active;
+  if (wait > 0) {
+    init_runtime("guidance");
+    Executor exec("graph", Runtime::get().clock());
+    std::atomic<int> st{-1};
+    Subscription<m::GuidanceState> s("/" + ns + "/guidance/state", topics::kGuidanceState.qos, exec,
+                                     [&](const MsgPtr<m::GuidanceState>& g) { st = g->state; });
+    exec.start_thread();
+    for (double t = 0; t < wait && st < 0; t += 0.05) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    exec.stop();
+    if (st >= 0 && st < guidance::kStateCount) active = static_cast<State>(st.load());
+  }
+  const bool dot = out.size() > 4 && out.compare(out.size() - 4, 4, ".dot") == 0;
+  if (dot) {
+    std::ofstream f(out);
+    f << guidance::to_dot(active);
+    if (!f) throw Error("cannot write " + out);
+  } else {
+    guidance::write_state_graph_png(out, active);
+  }
+  std::printf("%s: docking sequence%s\n", out.c_str(),
+              active ? (std::string(", active state ") + guidance::state_name(*active)).c_str() : " (no running guidance seen)");
+  return 0;
+}
+
+}  // namespace dockline::cli
