@@ -28,7 +28,7 @@ TEST_CASE("a 15 m approach: the sonar, ArUco and the tracker find the dock (loos
   REQUIRE(c.wait_exit(240) == 0);
   auto kv = last_line_values(c.output(), "eval-perception");
   INFO(c.output());
-  REQUIRE(kv.size() == 8);
+  REQUIRE(kv.size() == 9);
   CHECK(kv["fls_range_m"] >= 10);
   CHECK(kv["aruco_range_m"] >= 2);
   CHECK(kv["aruco_err_p50_m"] < 0.05);

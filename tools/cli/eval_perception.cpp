@@ -76,7 +76,9 @@ int eval_perception(Args& a) {
 
   std::map<int, Bin> bins;  // 5 m bins by true horizontal range
   std::vector<double> fused_err, aruco_err, tracker_err;
-  int false_fixes = 0, false_fixes_no_roi = 0;
+  // False fixes: camera-based (FLS-FLC) fixes more than 1 m from the truth, with the ROI
+  // and without it (the paper's claim about surface light); FLS-only fixes counted apart.
+  int false_fixes = 0, false_fixes_no_roi = 0, false_fls_only = 0;
   sonar_detector::Result res;
   sim::FlsScene scene;
   cv::Mat ping, frame;
@@ -121,7 +123,7 @@ int eval_perception(Args& a) {
         double herr = (f.position.head<2>() - truth.head<2>()).norm();
         if (herr < 1.0) ++b.fls_ok;
         use_fix(f, false);  // depth assumed: judged horizontally above
-        if (herr > 1.0) ++false_fixes;
+        if (herr > 1.0) ++false_fls_only;
       }
     }
     if (k % 25 == 0) {  // camera at 4 Hz
@@ -191,9 +193,10 @@ int eval_perception(Args& a) {
     if (ar >= 50) aruco_range = std::max(aruco_range, static_cast<double>(top));
   }
   std::printf("eval-perception fls_range_m=%.0f led_range_m=%.0f aruco_range_m=%.0f fused_err_p50_m=%.3f "
-              "aruco_err_p50_m=%.3f tracker_err_p50_m=%.3f false_dock_fixes=%d false_dock_fixes_no_roi=%d\n",
+              "aruco_err_p50_m=%.3f tracker_err_p50_m=%.3f false_dock_fixes=%d false_dock_fixes_no_roi=%d "
+              "false_fls_only_fixes=%d\n",
               fls_range, led_range, aruco_range, median(fused_err), median(aruco_err), median(tracker_err), false_fixes,
-              false_fixes_no_roi);
+              false_fixes_no_roi, false_fls_only);
   return 0;
 }
 

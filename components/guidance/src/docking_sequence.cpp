@@ -61,7 +61,10 @@ void DockingSequence::fail(const Observation& o, const std::string& why) {
     go(State::Failed, o.t, why + "; " + std::to_string(cfg_.max_retries) + " retries exhausted");
     return;
   }
-  const State p = previous_state(state_);
+  // The previous state this attempt went through (BULB_DETECT is skipped when the
+  // markers were seen before the light).
+  State p = previous_state(state_);
+  while (p != State::Goto && !entry_pos_[idx(p)]) p = previous_state(p);
   backoff_ = entry_pos_[idx(p)].value_or(o.position);
   go(p, o.t, "retry " + std::to_string(retries_) + ": " + why);
 }
@@ -164,8 +167,20 @@ Request DockingSequence::step(const Observation& o) {
   }
   if (backoff_) {
     if ((o.position - *backoff_).norm() > cfg_.backoff_tolerance) {
-      goal_ = *backoff_;
-      return hold_at(*backoff_, bearing_to(*backoff_, dock_ref_), state_ >= State::Handshake ? cfg_.close_speed : cfg_.near_speed);
+      // Near the dock the way back passes well below the docking component (its cable and
+      // the platform are above it), so a back-off never crosses the component.
+      Eigen::Vector3d g = *backoff_;
+      // Horizontal distance from the dock to the straight way back.
+      const Eigen::Vector2d a = o.position.head<2>(), b = g.head<2>(), d = dock_ref_.head<2>();
+      const double len2 = (b - a).squaredNorm();
+      const double u = len2 > 1e-9 ? std::clamp((d - a).dot(b - a) / len2, 0.0, 1.0) : 0.0;
+      const double miss = (a + u * (b - a) - d).norm();
+      if (miss < 1.5 && o.position.z() < hold_depth() - 0.1) {
+        g = o.position;  // first straight down, below the component, then the way back
+        g.z() = hold_depth();
+      }
+      goal_ = g;
+      return hold_at(g, bearing_to(g, dock_ref_), state_ >= State::Handshake ? cfg_.close_speed : cfg_.near_speed);
     }
     backoff_.reset();
   }
@@ -211,7 +226,9 @@ Request DockingSequence::step(const Observation& o) {
       Eigen::Vector3d g = o.dock - cfg_.near_standoff * Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0);
       g.z() = cfg_.approach_depth;
       goal_ = g;
-      return hold_at(g, yaw, cfg_.far_speed);
+      // Slow down on the way in: the far-field estimate (depth assumed) is least sure close in.
+      const double left = hdist(o.position, g);
+      return hold_at(g, yaw, std::clamp(0.1 * left, cfg_.near_speed, cfg_.far_speed));
     }
     case State::BulbDetect:
     case State::ArucoDetect:
