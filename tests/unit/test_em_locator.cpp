@@ -434,9 +434,10 @@ TEST_CASE("accuracy on simulator field data within 1.5 m, any direction", "[em_l
   for (std::size_t b = 0; b < s.bins.size(); ++b) CHECK(s.bins[b].mean() < 0.05);
   CHECK(s.bins[0].pct(0.95) < 0.05);
   CHECK(s.all.availability() > 0.9);
-  // The covariance tells the truth to within a factor ~2 (NEES 3 when exact).
+  // The covariance tells the truth to within a factor ~3 (NEES 3 when exact; below that
+  // when the 1 cm floor dominates, as it does with the 10 A m^2 beacon).
   CHECK(s.nees_mean() < 6.0);
-  CHECK(s.nees_mean() > 1.0);
+  CHECK(s.nees_mean() > 0.3);
 }
 
 TEST_CASE("accuracy on simulator field data in the terminal phase (beneath the component)", "[em_locator][sim]") {
@@ -447,9 +448,10 @@ TEST_CASE("accuracy on simulator field data in the terminal phase (beneath the c
   REQUIRE(s.bins[0].err.size() > 50);
   for (std::size_t b = 0; b < s.bins.size(); ++b) CHECK(s.bins[b].mean() < 0.05);
   CHECK(s.all.availability() > 0.9);
-  // The covariance tells the truth to within a factor ~2 (NEES 3 when exact).
+  // The covariance tells the truth to within a factor ~3 (NEES 3 when exact; below that
+  // when the 1 cm floor dominates, as it does with the 10 A m^2 beacon).
   CHECK(s.nees_mean() < 6.0);
-  CHECK(s.nees_mean() > 1.0);
+  CHECK(s.nees_mean() > 0.3);
 }
 
 TEST_CASE("accuracy sweep over beacon moment, window and waves (run by hand)", "[.][em_locator][sweep]") {

@@ -18,7 +18,11 @@
 
 namespace dockline::cli {
 
-cv::Mat sonar_fan(const topics::m::SonarImage& s, int width) {
+cv::Point2d FanGeometry::at(double range, double azimuth) const {
+  return {apex.x + range * scale * std::sin(azimuth), apex.y - range * scale * std::cos(azimuth)};
+}
+
+cv::Mat sonar_fan(const topics::m::SonarImage& s, int width, FanGeometry* geo) {
   const int nb = static_cast<int>(s.n_beams), nr = static_cast<int>(s.n_bins);
   if (nb < 2 || nr < 2 || s.data._length < static_cast<uint32_t>(nb * nr) || s.beam_azimuths._length != s.n_beams ||
       s.ranges._length != s.n_bins)
@@ -33,6 +37,7 @@ cv::Mat sonar_fan(const topics::m::SonarImage& s, int width) {
   const double scale = (width / 2.0 - 20) / (rmax * std::sin(std::min(half, M_PI / 2)));
   const int height = static_cast<int>(rmax * scale) + 60;
   const cv::Point2d apex(width / 2.0, height - 30.0);
+  if (geo) *geo = {apex, scale};
   cv::Mat mapx(height, width, CV_32FC1), mapy(height, width, CV_32FC1);
   const double da = (a1 - a0) / (nb - 1), dr = (rg[nr - 1] - rg[0]) / (nr - 1);
   for (int y = 0; y < height; ++y)

@@ -38,6 +38,8 @@ class FusionComponent : public Component {
         .add_double("sigma_azimuth_deg", 0.5, "deg", "sonar azimuth noise").range(0.01, 20)
         .add_double("sigma_pixel", 3.0, "px", "LED centroid noise").range(0.1, 100)
         .add_double("estimate_rate", 10.0, "Hz", "dock/estimate publication rate").range(0.5, 100).read_only()
+        .add_double("fls_suppress_s", 5.0, "s", "sonar-only fixes are not fused this long after a camera or EM fix")
+        .range(0, 600)
         .add_double("em_max_range", 1.5, "m", "EM fixes farther than this are not fused (the dipole field falls off as 1/r^3)")
         .range(0.1, 10);
   }
@@ -92,6 +94,15 @@ class FusionComponent : public Component {
     f->range = r, f->azimuth = az, f->elevation = el;
     fix_pub_->publish(std::move(f));
     std::lock_guard lk(m_);
+    // Near field first: while the camera or the EM beacon measures the component in 3-D,
+    // sonar-only fixes (depth assumed, centroid of whatever cluster the sonar tracks) would
+    // only pull the estimate off; they are published but not fused.
+    const double t = static_cast<double>(stamp) * 1e-9;
+    if (fx.source == FixSource::FlsOnly) {
+      if (t - last_precise_t_ < ctx_.params().get<double>("fls_suppress_s")) return;
+    } else {
+      last_precise_t_ = t;
+    }
     tracker_.update(fx);
   }
 
@@ -244,6 +255,7 @@ class FusionComponent : public Component {
   std::optional<Intrinsics> intr_;
   int img_w_ = 0, img_h_ = 0;
   DockTracker tracker_;
+  double last_precise_t_ = -1e9;  // [s] time of the last FLS-FLC, ArUco or EM fix
   std::shared_ptr<Timer> timer_;
 };
 

@@ -176,8 +176,11 @@ Request DockingSequence::step(const Observation& o) {
       const double u = len2 > 1e-9 ? std::clamp((d - a).dot(b - a) / len2, 0.0, 1.0) : 0.0;
       const double miss = (a + u * (b - a) - d).norm();
       if (miss < 1.5 && o.position.z() < hold_depth() - 0.1) {
-        g = o.position;  // first straight down, below the component, then the way back
-        g.z() = hold_depth();
+        // First straight down, below the component, then the way back; closer than the
+        // hull's half length (1 m) first straight back along the approach at this depth.
+        g = o.position;
+        if (hdist(o.position, dock_ref_) < 1.6) g -= (1.6 - hdist(o.position, dock_ref_) + 0.4) * Eigen::Vector3d(std::cos(approach_yaw_), std::sin(approach_yaw_), 0);
+        else g.z() = hold_depth();
       }
       goal_ = g;
       return hold_at(g, bearing_to(g, dock_ref_), state_ >= State::Handshake ? cfg_.close_speed : cfg_.near_speed);
@@ -240,9 +243,13 @@ Request DockingSequence::step(const Observation& o) {
       const bool seen = state_ == State::BulbDetect
                             ? recent(o, FixKind::FlsFlc, cfg_.led_lost) || recent(o, FixKind::Aruco, cfg_.led_lost)
                             : recent(o, FixKind::Aruco, cfg_.aruco_lost);
-      if (!seen || !dock) {
+      if (!seen) {
         fail(o, state_ == State::BulbDetect ? "the dock's light lost" : "ArUco markers lost");
         return step(o);
+      }
+      if (!dock) {  // the tracker is re-initialising on the near-field fixes: wait where we are
+        goal_ = o.position;
+        return hold_at(o.position, ay, cfg_.close_speed);
       }
       Eigen::Vector3d g = dock_ref_ - cfg_.handshake_distance * back;
       g.z() = dock_ref_.z();
