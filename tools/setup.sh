@@ -43,3 +43,6 @@ for key in net.core.rmem_max net.core.wmem_max; do
     fi
   fi
 done
+
+# npm packages for the MCAP check with Foxglove's reader (tests/npm; from the npm registry).
+"$(dirname "$0")/setup_npm.sh" || echo "setup: WARNING: npm packages not installed; the npm MCAP check will be skipped" >&2
