@@ -138,7 +138,7 @@ TEST_CASE("a topic nobody publishes gets a clear error and a non-zero exit", "[t
   CHECK(echo.output().find("no writer of " + topic) != std::string::npos);
 }
 
-TEST_CASE("--discovered prints dockline's own types exactly as the compiled reflection does", "[type_echo]") {
+TEST_CASE("the discovered path (--discovered) prints dockline's own types exactly as the compiled reflection does", "[type_echo]") {
   using Blob = topics::m::Blob;
   std::string topic = "/" + unique("blob");
   Publisher<Blob> pub(topic, {QosProfile::ReliableState, 10});

@@ -121,7 +121,7 @@ TEST_CASE("big-endian data decodes to the same values", "[dynamic_cdr]") {
   CHECK(at(v, "d").i == 100000);
 }
 
-TEST_CASE("strings carry their length with the NUL; sequences their element count", "[dynamic_cdr]") {
+TEST_CASE("strings carry their length with the NUL, sequences their element count", "[dynamic_cdr]") {
   TypeSet ts;
   DynType* t = ts.add(TypeKind::Struct, "test::Text");
   t->members = {member("s", ts.string()), member("q", ts.sequence(ts.primitive(TypeKind::Int32))),
@@ -176,7 +176,7 @@ TEST_CASE("an enum with bit_bound 8 is held in one byte", "[dynamic_cdr]") {
   CHECK(at(v, "n").u == 9);
 }
 
-TEST_CASE("XCDR2 appendable structs start with a DHEADER; unknown appended bytes are skipped", "[dynamic_cdr]") {
+TEST_CASE("XCDR2 appendable structs start with a DHEADER and unknown appended bytes are skipped", "[dynamic_cdr]") {
   TypeSet ts;
   DynType* inner = ts.add(TypeKind::Struct, "test::Inner");
   inner->extensibility = Extensibility::Appendable;

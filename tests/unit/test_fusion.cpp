@@ -37,7 +37,7 @@ TEST_CASE("eq. (6) azimuth and elevation invert back to the pixel", "[fusion]") 
   CHECK(px.y() == Approx(550.0));
 }
 
-TEST_CASE("eq. (7) as printed is not a rotation; its (3,3) typo does not affect eq. (11)", "[fusion]") {
+TEST_CASE("eq. (7) as printed is not a rotation, and its (3,3) typo does not affect eq. (11)", "[fusion]") {
   // All angles zero: printed row 3 is [-s(psi), s(theta)c(psi), s(theta)s(psi)] = 0.
   CHECK(eq7_as_printed(0, 0, 0).determinant() == Approx(0.0).margin(1e-12));
   // phi = -pi/2, theta = 0, psi = -pi/2: both the printed and the corrected (3,3) are 0.

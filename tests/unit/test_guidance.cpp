@@ -243,7 +243,7 @@ TEST_CASE("a state that outlives its timeout fails over") {
   CHECK_THAT(w.seq.last_reason(), Catch::Contains("GOTO timed out"));
 }
 
-TEST_CASE("commands that do not apply are refused with a reason; reset and retry work") {
+TEST_CASE("commands that do not apply are refused with a reason, and reset and retry work") {
   KinematicWorld w;
   CHECK(w.seq.command(Command::Abort, 0).value_or("").find("nothing to abort") != std::string::npos);
   CHECK(w.seq.command(Command::Retry, 0).has_value());

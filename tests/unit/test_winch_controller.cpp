@@ -305,7 +305,7 @@ TEST_CASE("the kill switch stops the drum within 100 ms and holds it until a new
   CHECK(r.ctl.status().faults == 0);
 }
 
-TEST_CASE("stale component pressure sets the brake and reports it; fresh data resumes the hold", "[winch][stale]") {
+TEST_CASE("stale component pressure sets the brake and reports it, and fresh data resumes the hold", "[winch][stale]") {
   Rig r(sea(0.5, 6.0, 4), dock_config());
   r.run(20);
   r.hw.pressure_dropout = true;

@@ -248,9 +248,11 @@ Request DockingSequence::step(const Observation& o) {
         return step(o);
       }
       if (!dock) {  // the tracker is re-initialising on the near-field fixes: wait where we are
-        goal_ = o.position;
-        return hold_at(o.position, ay, cfg_.close_speed);
+        if (!waiting_at_) waiting_at_ = o.position;
+        goal_ = *waiting_at_;
+        return hold_at(*waiting_at_, ay, cfg_.close_speed);
       }
+      waiting_at_.reset();
       Eigen::Vector3d g = dock_ref_ - cfg_.handshake_distance * back;
       g.z() = dock_ref_.z();
       const double d = (o.position - g).norm();

@@ -216,6 +216,17 @@ class GuidanceComponent : public dockline::Component {
         ctx_.log().info("{} -> {}: {}", state_name(tr.from), state_name(tr.to), tr.reason);
       }
       logged_ = seq_.transitions().size();
+      // The near field in the log every 5 s: what the sequence steers by.
+      if (seq_.state() >= State::FlsDetect && seq_.state() <= State::Handshake && obs_.t - last_terminal_log_ >= 5) {
+        last_terminal_log_ = obs_.t;
+        auto age = [&](int k) { return obs_.t - obs_.fix_t[k]; };
+        const Eigen::Vector3d g = seq_.goal();
+        ctx_.log().info("{}: dock estimate {} [{:.2f}, {:.2f}, {:.2f}] m, vehicle [{:.2f}, {:.2f}, {:.2f}] m, goal [{:.2f}, {:.2f}, "
+                        "{:.2f}] m; fix ages FLS {:.1f} FLS-FLC {:.1f} ArUco {:.1f} EM {:.1f} s",
+                        state_name(seq_.state()), obs_.dock_valid ? "valid" : "INVALID", obs_.dock.x(), obs_.dock.y(),
+                        obs_.dock.z(), obs_.position.x(), obs_.position.y(), obs_.position.z(), g.x(), g.y(), g.z(), age(0),
+                        age(1), age(2), age(3));
+      }
       // The terminal phase in the log every 5 s: how far from the beacon, and from where.
       if ((seq_.state() == State::TrackEm || seq_.state() == State::MissionComplete) && obs_.t - last_terminal_log_ >= 5) {
         last_terminal_log_ = obs_.t;

@@ -144,6 +144,7 @@ class DockingSequence {
   // Vehicle position when each state was entered (the back-off targets).
   std::array<std::optional<Eigen::Vector3d>, kStateCount> entry_pos_{};
   std::optional<Eigen::Vector3d> backoff_;
+  std::optional<Eigen::Vector3d> waiting_at_;  // held while the dock estimate is invalid
   State failed_in_ = State::Idle;
   Eigen::Vector3d goal_{0, 0, 0};
   // Geometry frozen along the way.
