@@ -231,11 +231,12 @@ TEST_CASE("tracker rejects a stale fix and an outlier, and resets after repeated
   DockTrackerConfig cfg;
   cfg.max_consecutive_rejections = 3;
   cfg.reset_quiet_s = 0.3;  // the 4th rejection comes 0.4 s after the last accepted fix
+  cfg.max_lag = 0.4;
   DockTracker tr(cfg);
   const Eigen::Matrix3d R = Eigen::Matrix3d::Identity() * 0.01;
   tr.update({0.0, {0, 0, 4}, R, FixSource::FlsFlc});
   tr.update({1.0, {0, 0, 4}, R, FixSource::FlsFlc});
-  CHECK_FALSE(tr.update({0.5, {0, 0, 4}, R, FixSource::FlsFlc}));  // stale
+  CHECK_FALSE(tr.update({0.5, {0, 0, 4}, R, FixSource::FlsFlc}));  // stale: 0.5 s behind, more than max_lag
   CHECK_FALSE(tr.update({1.1, {3, 0, 4}, R, FixSource::FlsFlc}));  // 3 m jump
   CHECK(tr.last_nis() > cfg.gate_chi2);
   CHECK_FALSE(tr.update({1.2, {3, 0, 4}, R, FixSource::FlsFlc}));
@@ -246,6 +247,17 @@ TEST_CASE("tracker rejects a stale fix and an outlier, and resets after repeated
   CHECK(e.fixes_rejected == 4);
   CHECK((e.position - Eigen::Vector3d(3, 0, 4)).norm() == 0.0);
   CHECK(e.last_source == FixSource::Em);
+}
+
+TEST_CASE("a fix a little out of sequence (camera latency) is used, with its covariance grown by the lag", "[fusion]") {
+  DockTracker tr;  // max_lag 2 s
+  const Eigen::Matrix3d R = Eigen::Matrix3d::Identity() * 0.01;
+  tr.update({0.0, {0, 0, 2.5}, R, FixSource::FlsOnly});
+  tr.update({1.0, {0, 0, 2.5}, R, FixSource::FlsOnly});
+  CHECK(tr.update({0.7, {0.05, 0, 2.5}, R, FixSource::Aruco}));  // stamped 0.3 s before the filter time
+  CHECK(tr.estimate().last_source == FixSource::Aruco);
+  CHECK(tr.estimate().t == 1.0);                                 // the filter does not go back in time
+  CHECK_FALSE(tr.update({-1.5, {0, 0, 2.5}, R, FixSource::Aruco})); // 2.5 s behind: stale
 }
 
 TEST_CASE("a persistent distractor does not take over a track while good fixes keep coming", "[fusion]") {

@@ -56,10 +56,23 @@ bool DockTracker::update(const Fix& fix) {
     initialise(fix, R);
     return true;
   }
+  Fix late = fix;
   if (fix.t < t_) {
-    ++rejected_;
-    return false;
+    // Out of sequence (the camera's fixes come later than the sonar's, and the estimate
+    // is published ahead): within max_lag, use it now with its covariance grown by what
+    // the filter's velocity uncertainty allows over the lag; older ones are stale.
+    const double lag = t_ - fix.t;
+    if (lag > cfg_.max_lag) {
+      ++rejected_;
+      return false;
+    }
+    R += lag * lag * P_.bottomRightCorner<3, 3>();
+    late.t = t_;
   }
+  return update_at(late, R);
+}
+
+bool DockTracker::update_at(const Fix& fix, const Eigen::Matrix3d& R) {
   predict(fix.t);
   const Eigen::Vector3d y = fix.position - x_.head<3>();
   const Eigen::Matrix3d S = P_.topLeftCorner<3, 3>() + R;

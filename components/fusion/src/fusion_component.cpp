@@ -224,8 +224,11 @@ class FusionComponent : public Component {
     DockEstimate e;
     {
       std::lock_guard lk(m_);
-      tracker_.predict(ctx_.clock().now_s());
-      e = tracker_.estimate();
+      // Published ahead to now from a copy: the filter itself stays at its last fix, so a
+      // camera fix stamped a little earlier (processing latency) is still in sequence.
+      DockTracker ahead = tracker_;
+      ahead.predict(ctx_.clock().now_s());
+      e = ahead.estimate();
     }
     auto msg = make_msg<m::DockEstimate>();
     msg->header.stamp_ns = ctx_.clock().now_ns();

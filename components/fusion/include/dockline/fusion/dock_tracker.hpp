@@ -27,6 +27,7 @@ struct DockTrackerConfig {
   double reset_quiet_s{5.0};           // ...if no fix was accepted for this long [s]
   double fls_only_vertical_sigma{2.0};  // m; floor on the depth sigma of FLS_ONLY fixes
   double max_age{5.0};                  // s without an accepted fix before invalid
+  double max_lag{2.0};                  // s: an out-of-sequence fix older than the filter by more is stale
 };
 
 struct DockEstimate {
@@ -61,6 +62,7 @@ class DockTracker {
   using Vec6 = Eigen::Matrix<double, 6, 1>;
   using Mat6 = Eigen::Matrix<double, 6, 6>;
   void initialise(const Fix& fix, const Eigen::Matrix3d& R);
+  bool update_at(const Fix& fix, const Eigen::Matrix3d& R);  // fix.t >= filter time
 
   DockTrackerConfig cfg_;
   Vec6 x_{Vec6::Zero()};
