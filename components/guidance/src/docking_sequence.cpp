@@ -269,7 +269,11 @@ Request DockingSequence::step(const Observation& o) {
           return step(o);
         }
       }
-      const double speed = state_ == State::Handshake || d < 2.0 ? cfg_.close_speed : cfg_.near_speed;
+      // The light can be seen from far off in clear water: BULB_DETECT keeps the far-field
+      // pace until it is near, ARUCO_DETECT runs at the near-field pace, both slow to the
+      // close-field speed inside 2 m.
+      double speed = state_ == State::BulbDetect ? std::clamp(0.1 * d, cfg_.near_speed, cfg_.far_speed) : cfg_.near_speed;
+      if (state_ == State::Handshake || d < 2.0) speed = cfg_.close_speed;
       return hold_at(g, ay, speed);
     }
     case State::Descend: {
