@@ -130,7 +130,7 @@ TEST_CASE("every lost detection and timeout backs off to the previous state and 
   const std::vector<FailureRow> rows = {
       {"sonar lost in FLS_DETECT", State::FlsDetect, [](KinematicWorld& w) { w.fls = w.led = w.aruco = false; },
        State::Goto, "sonar detection lost"},
-      {"light lost in BULB_DETECT", State::BulbDetect, [](KinematicWorld& w) { w.led = w.aruco = false; },
+      {"light and sonar lost in BULB_DETECT", State::BulbDetect, [](KinematicWorld& w) { w.fls = w.led = w.aruco = false; },
        State::FlsDetect, "light lost"},
       {"markers lost in ARUCO_DETECT", State::ArucoDetect, [](KinematicWorld& w) { w.aruco = false; },
        State::BulbDetect, "ArUco markers lost"},
@@ -156,6 +156,17 @@ TEST_CASE("every lost detection and timeout backs off to the previous state and 
       CHECK_THAT(w.seq.last_reason(), Catch::Contains(row.reason));
     }
   }
+}
+
+TEST_CASE("losing the light while the sonar still sees the dock falls back to FLS_DETECT without a retry") {
+  KinematicWorld w;
+  w.seq.command(Command::Start, 0);
+  REQUIRE(w.reach(State::BulbDetect));
+  w.led = w.aruco = false;
+  REQUIRE(w.reach(State::FlsDetect, 60));
+  CHECK(w.seq.retries() == 0);
+  CHECK_FALSE(w.seq.backing_off());
+  CHECK_THAT(w.seq.last_reason(), Catch::Contains("sonar still has the dock"));
 }
 
 TEST_CASE("a retry first returns to the position where the previous state began") {

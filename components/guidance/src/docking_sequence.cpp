@@ -243,6 +243,12 @@ Request DockingSequence::step(const Observation& o) {
       const bool seen = state_ == State::BulbDetect
                             ? recent(o, FixKind::FlsFlc, cfg_.led_lost) || recent(o, FixKind::Aruco, cfg_.led_lost)
                             : recent(o, FixKind::Aruco, cfg_.aruco_lost);
+      if (!seen && state_ == State::BulbDetect && recent(o, FixKind::FlsOnly, cfg_.fls_lost)) {
+        // A degraded detection, not a failure: the sonar still has the dock, so far-field
+        // guidance carries on from here (no back-off, no retry).
+        go(State::FlsDetect, o.t, "the dock's light lost; the sonar still has the dock");
+        return step(o);
+      }
       if (!seen) {
         fail(o, state_ == State::BulbDetect ? "the dock's light lost" : "ArUco markers lost");
         return step(o);
