@@ -271,6 +271,14 @@ TEST_CASE("commands that do not apply are refused with a reason, and reset and r
   CHECK_FALSE(w.last.active);
 }
 
+TEST_CASE("an estimate far from the last known dock position (a float) does not count as the dock") {
+  KinematicWorld w;
+  w.dock = {20, -15, 2.5};  // what the tracker follows: a float 25 m from where the dock was deployed
+  w.seq.command(Command::Start, 0, Eigen::Vector3d(0, 0, 2.5));
+  w.run_until([] { return false; }, 20);
+  CHECK(w.seq.state() == State::Goto);
+}
+
 TEST_CASE("START may carry the last known dock position") {
   KinematicWorld w;
   w.dock = {10, 20, 3.0};

@@ -188,7 +188,9 @@ Request DockingSequence::step(const Observation& o) {
     backoff_.reset();
   }
 
-  const bool dock = o.dock_valid;
+  // The dock is moored where it was deployed: an estimate far from the last known
+  // position is a distractor the tracker latched on to (a float, a vessel), not the dock.
+  const bool dock = o.dock_valid && hdist(o.dock, last_known_) < cfg_.dock_search_radius;
   // The estimate steers the approach up to the handshake. From DESCEND on the reference
   // is the one the handshake's ArUco fixes gave (the tracker coasts once the markers are
   // out of view, and long-range EM fixes are noisy); only TRACK_EM's EM fixes move it.

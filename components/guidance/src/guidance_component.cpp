@@ -24,6 +24,8 @@ class GuidanceComponent : public dockline::Component {
         .add_doubles("last_known_dock", std::vector<double>{0.0, 0.0, 2.5}, "m",
                      "last known docking component position [north, east, depth] (START may override)")
         .add_double("approach_depth", 3.0, "m", "predefined depth of GOTO and FLS_DETECT").range(0.5, 100)
+        .add_double("dock_search_radius", 15.0, "m", "dock estimates farther than this from the last known position are ignored (distractors)")
+        .range(1, 1000)
         .add_double("far_speed", 0.8, "m/s", "speed limit in GOTO and FLS_DETECT").range(0.05, 1.5)
         .add_double("near_speed", 0.3, "m/s", "speed limit in BULB_DETECT and ARUCO_DETECT").range(0.02, 1.0)
         .add_double("close_speed", 0.1, "m/s", "speed limit from HANDSHAKE on (paper: contacts at 0.5 m/s)").range(0.01, 0.1)
@@ -142,6 +144,7 @@ class GuidanceComponent : public dockline::Component {
     if (lk.size() != 3) throw Error("last_known_dock needs 3 values [north, east, depth]");
     c.last_known_dock = {lk[0], lk[1], lk[2]};
     c.approach_depth = d("approach_depth");
+    c.dock_search_radius = d("dock_search_radius");
     c.far_speed = d("far_speed"), c.near_speed = d("near_speed"), c.close_speed = d("close_speed");
     c.near_standoff = d("near_standoff");
     c.handshake_distance = d("handshake_distance"), c.handshake_tolerance = d("handshake_tolerance");

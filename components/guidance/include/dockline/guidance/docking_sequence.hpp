@@ -35,6 +35,7 @@ struct Config {
   // GOTO / far field: the "predetermined depth" and the last known dock position.
   Eigen::Vector3d last_known_dock{0, 0, 2.5};  // [m] NED; depth: expected component depth
   double approach_depth = 3.0;                 // [m]
+  double dock_search_radius = 15.0;            // [m] a dock estimate farther than this from the last known position is not the dock
   double far_speed = 0.8;                      // [m/s] GOTO and FLS_DETECT
   double near_speed = 0.3;                     // [m/s] BULB_DETECT and ARUCO_DETECT
   double close_speed = 0.1;                    // [m/s] HANDSHAKE onwards (paper §6: contacts at 0.5 m/s)
