@@ -169,6 +169,16 @@ TEST_CASE("losing the light while the sonar still sees the dock falls back to FL
   CHECK_THAT(w.seq.last_reason(), Catch::Contains("sonar still has the dock"));
 }
 
+TEST_CASE("a latch the dock reports late, or during TRACK_EM, still ends in LATCHED") {
+  KinematicWorld w;
+  w.seq.command(Command::Start, 0);
+  REQUIRE(w.reach(State::TrackEm));
+  w.latched = true;  // held by the magnet before the sequence expected it
+  w.frozen = true;
+  REQUIRE(w.reach(State::Latched, 5));
+  CHECK(w.seq.retries() == 0);
+}
+
 TEST_CASE("a retry first returns to the position where the previous state began") {
   KinematicWorld w;
   w.seq.command(Command::Start, 0);

@@ -49,6 +49,7 @@ void DockingSequence::go(State s, double t, const std::string& why) {
   entered_ = t;
   reason_ = why;
   in_tolerance_since_ = -1;
+  miss_since_ = -1;
   // The "last known position" of a state is where the vehicle entered it the first
   // time in this attempt; a retry goes back there instead of overwriting it.
   pending_entry_ = !backoff_.has_value();
@@ -306,6 +307,13 @@ Request DockingSequence::step(const Observation& o) {
     }
     case State::TrackEm:
     case State::MissionComplete: {
+      // The dock's latch report wins in either state: a report that arrives late (the
+      // dock confirms after 1 s of latch switch, then DDS) must not leave a held vehicle
+      // trying to manoeuvre.
+      if (o.latched && o.t - o.latched_t < 1.0) {
+        go(State::Latched, o.t, "the dock confirms the latch");
+        return step(o);
+      }
       if (o.t - o.em_t > cfg_.em_lost) {
         fail(o, "EM fix lost for " + fmt(cfg_.em_lost) + " s");
         return step(o);
@@ -325,18 +333,14 @@ Request DockingSequence::step(const Observation& o) {
         }
         return hold_at(g, ay, cfg_.close_speed);
       }
-      // MISSION_COMPLETE: positive buoyancy lifts the vehicle to the magnet.
-      if (o.latched && o.t - o.latched_t < 1.0) {
-        go(State::Latched, o.t, "the dock confirms the latch");
-        return step(o);
-      }
-      if (err > cfg_.latch_abort_offset) {
-        fail(o, "drifted " + fmt(err) + " m off the magnet while rising");
-        return step(o);
-      }
+      // MISSION_COMPLETE: positive buoyancy lifts the vehicle to the magnet. A miss must
+      // persist for latch_lost before it counts: the latch report may still be on its way.
       const double plate_contact = dock_ref_.z() + cfg_.magnet_below_centre + cfg_.latch_plate_above_origin;
-      if (o.position.z() < plate_contact - 0.15) {
-        fail(o, "rose past the magnet without a latch");
+      const bool drifted = err > cfg_.latch_abort_offset, rose = o.position.z() < plate_contact - 0.15;
+      if (!drifted && !rose) miss_since_ = -1;
+      else if (miss_since_ < 0) miss_since_ = o.t;
+      if (miss_since_ >= 0 && o.t - miss_since_ >= cfg_.latch_lost) {
+        fail(o, drifted ? "drifted " + fmt(err) + " m off the magnet while rising" : "rose past the magnet without a latch");
         return step(o);
       }
       Request r = hold_at(Eigen::Vector3d(dock_ref_.x(), dock_ref_.y(), o.position.z()), ay, cfg_.close_speed);

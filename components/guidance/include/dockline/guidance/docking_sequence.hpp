@@ -153,6 +153,7 @@ class DockingSequence {
   Eigen::Vector3d dock_ref_{0, 0, 0};      // dock position the terminal phase works from
   double approach_yaw_ = 0;                // heading of the final approach
   double in_tolerance_since_ = -1;
+  double miss_since_ = -1;                 // MISSION_COMPLETE: since when the lift looks missed
   bool pending_entry_ = false;             // record the entry position at the next step
 };
 
