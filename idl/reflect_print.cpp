@@ -364,6 +364,11 @@ void yaml_struct(std::string& out, const TypeInfo& t, const unsigned char* base,
 
 }  // namespace
 
+void write_yaml_string(std::string& out, std::string_view s) { append_yaml_string(out, s); }
+void write_json_string(std::string& out, std::string_view s) { append_quoted(out, s, false); }
+void write_float(std::string& out, double v, bool yaml) { append_float(out, v, yaml); }
+void write_float(std::string& out, float v, bool yaml) { append_float(out, v, yaml); }
+
 std::size_t element_size(const Field& f) {
   switch (f.kind) {
     case Kind::Bool: return sizeof(bool);

@@ -9,6 +9,6 @@ add_library(dockline_introspection STATIC
   src/type_object.cpp
   src/discovered_topic.cpp)
 target_include_directories(dockline_introspection PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(dockline_introspection PUBLIC CycloneDDS::ddsc)
+target_link_libraries(dockline_introspection PUBLIC CycloneDDS::ddsc dockline_msgs)
 target_compile_features(dockline_introspection PUBLIC cxx_std_20)
 set_target_properties(dockline_introspection PROPERTIES POSITION_INDEPENDENT_CODE ON)

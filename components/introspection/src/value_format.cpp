@@ -7,134 +7,14 @@
 #include <string_view>
 
 #include "dockline/introspection/dynamic_cdr.hpp"
+#include "dockline/reflect.hpp"
 
 namespace dockline::introspection {
 
 namespace {
 
-// Length of the valid UTF-8 sequence at s[i] (0 if none starts there); its code point to cp.
-std::size_t utf8_at(std::string_view s, std::size_t i, std::uint32_t& cp) {
-  auto c = static_cast<unsigned char>(s[i]);
-  cp = c;
-  if (c < 0x80) return 1;
-  std::size_t n;
-  if ((c & 0xE0) == 0xC0) { n = 2; cp = c & 0x1F; }
-  else if ((c & 0xF0) == 0xE0) { n = 3; cp = c & 0x0F; }
-  else if ((c & 0xF8) == 0xF0) { n = 4; cp = c & 0x07; }
-  else return 0;
-  if (i + n > s.size()) return 0;
-  for (std::size_t k = 1; k < n; ++k) {
-    auto cc = static_cast<unsigned char>(s[i + k]);
-    if ((cc & 0xC0) != 0x80) return 0;
-    cp = (cp << 6) | (cc & 0x3F);
-  }
-  static constexpr std::uint32_t lowest[] = {0, 0, 0x80, 0x800, 0x10000};
-  if (cp < lowest[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return 0;  // overlong or invalid
-  return n;
-}
-
-// Control characters, line separators, BOM and non-characters: escaped in both formats.
-bool must_escape(std::uint32_t cp) {
-  return cp < 0x20 || cp == 0x7F || (cp >= 0x80 && cp <= 0x9F) || cp == 0x2028 || cp == 0x2029 || cp == 0xFEFF ||
-         cp == 0xFFFE || cp == 0xFFFF;
-}
-
-void hex(std::string& out, const char* prefix, unsigned v, int digits) {
-  static constexpr char d[] = "0123456789abcdef";
-  out += prefix;
-  for (int k = digits - 1; k >= 0; --k) out += d[(v >> (4 * k)) & 0xF];
-}
-
-void quoted(std::string& out, std::string_view s, bool yaml) {
-  out += '"';
-  for (std::size_t i = 0; i < s.size();) {
-    std::uint32_t cp;
-    std::size_t n = utf8_at(s, i, cp);
-    if (n == 0) {  // not UTF-8: keep the byte visible
-      hex(out, yaml ? "\\x" : "\\u", static_cast<unsigned char>(s[i]), yaml ? 2 : 4);
-      ++i;
-      continue;
-    }
-    if (n > 1) {
-      if (must_escape(cp)) hex(out, "\\u", cp, 4);
-      else out.append(s.substr(i, n));
-      i += n;
-      continue;
-    }
-    char c = s[i++];
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\b': out += "\\b"; break;
-      case '\f': out += "\\f"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20 || (yaml && c == 0x7F)) hex(out, "\\u", static_cast<unsigned char>(c), 4);
-        else out += c;
-    }
-  }
-  out += '"';
-}
-
-// A string YAML reads back as the same string without quotes.
-bool plain_yaml(std::string_view s) {
-  if (s.empty() || s.front() == ' ' || s.back() == ' ') return false;
-  if (std::string_view("-?:,[]{}#&*!|>'\"%@`.+0123456789~").find(s.front()) != std::string_view::npos) return false;
-  std::string lower;
-  for (char c : s) {
-    bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-              std::string_view("_./-+() ").find(c) != std::string_view::npos;
-    if (!ok) return false;
-    lower += (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c;
-  }
-  for (std::string_view w : {"true", "false", "yes", "no", "on", "off", "null", "y", "n"})
-    if (lower == w) return false;
-  return true;
-}
-
-void yaml_string(std::string& out, std::string_view s) {
-  if (plain_yaml(s)) {
-    out.append(s);
-    return;
-  }
-  bool dq = false;
-  for (std::size_t i = 0; i < s.size() && !dq;) {
-    std::uint32_t cp;
-    std::size_t n = utf8_at(s, i, cp);
-    dq = n == 0 || must_escape(cp);
-    i += n ? n : 1;
-  }
-  if (dq) {
-    quoted(out, s, true);
-    return;
-  }
-  out += '\'';
-  for (char c : s) {
-    if (c == '\'') out += '\'';
-    out += c;
-  }
-  out += '\'';
-}
-
-template <typename F>
-void floating(std::string& out, F v, bool yaml) {
-  if (std::isnan(v)) {
-    out += yaml ? ".nan" : "null";
-    return;
-  }
-  if (std::isinf(v)) {
-    out += yaml ? (v > 0 ? ".inf" : "-.inf") : "null";
-    return;
-  }
-  char buf[64];
-  auto r = std::to_chars(buf, buf + sizeof buf, v);  // shortest text that reads back exactly
-  std::string_view t(buf, static_cast<std::size_t>(r.ptr - buf));
-  out.append(t);
-  if (t.find_first_of(".e") == std::string_view::npos) out += ".0";
-}
-
+// Strings and floats print by the rules of the compiled reflection (dockline/reflect.hpp),
+// so a type prints the same whichever path decoded it.
 template <typename I>
 void integer(std::string& out, I v) {
   char buf[32];
@@ -148,12 +28,12 @@ void scalar(std::string& out, const Value& v, bool yaml) {
     case Value::Kind::Bool: out += v.b ? "true" : "false"; break;
     case Value::Kind::Int: integer(out, v.i); break;
     case Value::Kind::UInt: integer(out, v.u); break;
-    case Value::Kind::Float32: floating(out, static_cast<float>(v.f), yaml); break;
-    case Value::Kind::Float64: floating(out, v.f, yaml); break;
+    case Value::Kind::Float32: reflect::write_float(out, static_cast<float>(v.f), yaml); break;
+    case Value::Kind::Float64: reflect::write_float(out, v.f, yaml); break;
     case Value::Kind::String:
     case Value::Kind::Enum:
-      if (yaml) yaml_string(out, v.s);
-      else quoted(out, v.s, false);
+      if (yaml) reflect::write_yaml_string(out, v.s);
+      else reflect::write_json_string(out, v.s);
       break;
     case Value::Kind::List:
     case Value::Kind::Struct: break;  // the callers handle these
@@ -172,7 +52,7 @@ void json(std::string& out, const Value& v) {
     out += '{';
     for (std::size_t i = 0; i < v.fields.size(); ++i) {
       if (i) out += ',';
-      quoted(out, v.fields[i].first, false);
+      reflect::write_json_string(out, v.fields[i].first);
       out += ':';
       json(out, v.fields[i].second);
     }

@@ -61,4 +61,13 @@ std::string to_json(const TypeInfo& t, const void* sample);
 // elided as '[N elements]' (0 = no limit). Each line ends with '\n'.
 std::string to_yaml(const TypeInfo& t, const void* sample, std::size_t max_seq = 16);
 
+// The text rules every printer shares (this reflection, and the discovered types of
+// components/introspection): a YAML scalar (plain, single- or double-quoted as needed), a
+// JSON string, and floats as the shortest text that reads back exactly (.nan/.inf in YAML,
+// null in JSON).
+void write_yaml_string(std::string& out, std::string_view s);
+void write_json_string(std::string& out, std::string_view s);
+void write_float(std::string& out, double v, bool yaml);
+void write_float(std::string& out, float v, bool yaml);
+
 }  // namespace dockline::reflect
