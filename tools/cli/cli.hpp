@@ -20,6 +20,9 @@ class Args {
   std::vector<std::string> a_;
 };
 
+// The path of this dockline binary, for the child processes commands start.
+std::string self_exe();
+
 // Initialises the runtime for a tool (domain from $ROS_DOMAIN_ID, process name).
 void init_runtime(const std::string& tool);
 

@@ -42,13 +42,6 @@ struct Stats {
   }
 };
 
-std::string self_exe() {
-  char buf[PATH_MAX];
-  ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
-  buf[n > 0 ? n : 0] = 0;
-  return buf;
-}
-
 // A small pool: a message is reused once no subscriber holds it any more.
 class Pool {
  public:

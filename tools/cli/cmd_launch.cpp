@@ -19,14 +19,6 @@ namespace dockline::cli {
 
 namespace {
 
-std::string self_exe() {
-  char buf[PATH_MAX];
-  ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
-  if (n <= 0) return "dockline";
-  buf[n] = 0;
-  return buf;
-}
-
 // Blocks SIGINT/SIGTERM in every thread; the main thread waits for them.
 sigset_t block_stop_signals() {
   sigset_t s;

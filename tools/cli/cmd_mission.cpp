@@ -42,13 +42,6 @@ namespace {
 
 std::atomic<bool> g_interrupted{false};
 
-std::string self_exe() {
-  char buf[4096];
-  ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
-  if (n <= 0) throw Error("cannot find the dockline executable");
-  return std::string(buf, static_cast<size_t>(n));
-}
-
 // Starts `argv` in its own process group with stdout+stderr to `log`.
 pid_t spawn(const std::vector<std::string>& argv, const std::string& log) {
   pid_t pid = fork();

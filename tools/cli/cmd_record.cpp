@@ -59,13 +59,6 @@ std::vector<std::string> list_option(Args& a, const std::string& name) {
 
 double seconds(uint64_t ns) { return static_cast<double>(ns) * 1e-9; }
 
-std::string self_exe() {
-  char buf[PATH_MAX];
-  ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
-  buf[n > 0 ? n : 0] = 0;
-  return buf;
-}
-
 }  // namespace
 
 // ---- record --------------------------------------------------------------------

@@ -1,4 +1,6 @@
 // dockline: one binary for running and inspecting the system.
+#include <unistd.h>
+
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -103,6 +105,13 @@ double Args::number(const std::string& name, double def, double lo, double hi) {
 void Args::no_more_options() const {
   for (auto& s : a_)
     if (s.size() > 1 && s[0] == '-' && !(s[1] >= '0' && s[1] <= '9')) throw Error("unknown option '" + s + "'");
+}
+
+std::string self_exe() {
+  char buf[4096];
+  ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) throw Error("cannot find the dockline executable (/proc/self/exe)");
+  return std::string(buf, static_cast<size_t>(n));
 }
 
 void init_runtime(const std::string& tool) {
