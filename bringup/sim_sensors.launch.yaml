@@ -26,4 +26,5 @@ launch:
       components:
         - type: sonar_driver::SonarDriver
           name: sonar_driver
-          params: {backend: sim, scenario: $(var scenario), range: $(var sonar_range), ping_rate: 10.0}
+          params_file: $(find dockline)/config/vehicle.yaml
+          params: {backend: sim, sim.scenario: $(var scenario), range: $(var sonar_range), ping_rate: 10.0}

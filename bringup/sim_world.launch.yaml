@@ -25,8 +25,9 @@ launch:
       sim_time: true
       depends_on: [sim]
       components:
-        - type: sim_camera::SimCamera
+        - type: sim::SimCamera
           name: camera
+          params_file: $(find dockline)/config/vehicle.yaml
           params:
             scenario: $(var scenario)
             calibration_file: $(find dockline)/config/calibration/manta_g917.yaml

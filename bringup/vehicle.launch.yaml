@@ -12,7 +12,8 @@ launch:
   - arg: {name: camera, default: "127.0.0.1", description: "IPv4 address of the GigE Vision camera"}
   - arg: {name: camera_fps, default: "4.0", description: "camera frame rate (wall clock)"}
   - arg: {name: calibration, default: "$(find dockline)/config/calibration/manta_g917.yaml"}
-  - arg: {name: sonar_backend, default: sim}
+  - arg: {name: sonar_backend, default: sim, description: "a registered sonar backend (sim: the simulator's)"}
+  - arg: {name: vehicle_config, default: "$(find dockline)/config/vehicle.yaml", description: "the vehicle's sensor mounts"}
   - arg: {name: scenario, default: "$(find dockline)/config/scenarios/default.yaml", description: "sim sonar backend only"}
   - arg: {name: sonar_range, default: "60.0"}
   - arg: {name: dock_depth, default: "2.5", description: "expected depth of the docking component [m]"}
@@ -27,8 +28,9 @@ launch:
       components:
         - type: sonar_driver::SonarDriver
           name: sonar_driver
-          params: {backend: $(var sonar_backend), scenario: $(var scenario), range: $(var sonar_range), ping_rate: 10.0}
-        - {type: sonar_detector::SonarDetector, name: sonar_detector}
+          params_file: $(var vehicle_config)
+          params: {backend: $(var sonar_backend), sim.scenario: $(var scenario), range: $(var sonar_range), ping_rate: 10.0}
+        - {type: sonar_detector::SonarDetector, name: sonar_detector, params_file: $(var vehicle_config)}
   - container:
       name: camera
       namespace: $(var vehicle_ns)
@@ -48,7 +50,7 @@ launch:
       sim_time: $(var sim_time)
       respawn: true
       components:
-        - {type: fusion::Fusion, name: fusion, params: {dock_depth: $(var dock_depth)}}
+        - {type: fusion::Fusion, name: fusion, params_file: $(var vehicle_config), params: {dock_depth: $(var dock_depth)}}
         - {type: em_locator::EmLocator, name: em_locator}
         - type: guidance::Guidance
           name: guidance

@@ -1,9 +1,7 @@
-# DOCKLINE_SKIP_COMPONENTS: folders to leave out of this build (a developer's partial
-# build while a component is being written); empty for every real build.
-set(DOCKLINE_SKIP_COMPONENTS "" CACHE STRING "component folders to leave out")
-foreach(dir core sim sonar_driver sim_camera camera_driver camera_detector fusion sonar_detector
-            em_locator winch_controller recorder introspection guidance)
-  if(NOT dir IN_LIST DOCKLINE_SKIP_COMPONENTS)
-    add_subdirectory(${dir})
-  endif()
+# Floors, bottom up (ARCHITECTURE §9; tests/layout checks them): base (no DDS), core
+# (the runtime over Cyclone), the algorithm libraries with their component glue, and the
+# simulator beside them.
+foreach(dir base core sonar_driver camera_driver camera_detector fusion sonar_detector
+            em_locator winch_controller recorder introspection guidance sim)
+  add_subdirectory(${dir})
 endforeach()

@@ -28,7 +28,7 @@ foreach(pair "recorder:cli/cmd_record.cpp:_skip_record" "winch_controller:cli/ev
     get_filename_component(base ${src} NAME)
     if(n GREATER 2)
       list(GET pair 2 var)
-      set(body "#include \"cli.hpp\"\n#include \"dockline/core/error.hpp\"\nnamespace dockline::cli { ${${var}} }\n")
+      set(body "#include \"cli.hpp\"\n#include \"dockline/base/error.hpp\"\nnamespace dockline::cli { ${${var}} }\n")
     else()
       execute_process(COMMAND git show HEAD:tools/${src} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE body)
     endif()

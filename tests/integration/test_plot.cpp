@@ -81,9 +81,10 @@ const std::string& sil_recording() {
             "  - container:\n"
             "      name: sonar\n      namespace: vehicle\n      sim_time: true\n      depends_on: [sim]\n"
             "      components:\n"
-            "        - {type: sonar_driver::SonarDriver, name: sonar_driver, params: {backend: sim, scenario: " + scen +
-            ", range: 20.0, ping_rate: 10.0}}\n"
-            "        - {type: sonar_detector::SonarDetector, name: sonar_detector}\n"
+            "        - {type: sonar_driver::SonarDriver, name: sonar_driver, params_file: " + src +
+            "/config/vehicle.yaml, params: {backend: sim, sim.scenario: " + scen + ", range: 20.0, ping_rate: 10.0}}\n"
+            "        - {type: sonar_detector::SonarDetector, name: sonar_detector, params_file: " + src +
+            "/config/vehicle.yaml}\n"
             "  - include:\n"
             "      file: " + src + "/bringup/dock.launch.yaml\n"
             "      args: {sim_time: \"true\", start_mode: standby, target_depth: \"2.5\"}\n");

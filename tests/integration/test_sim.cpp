@@ -70,7 +70,8 @@ TEST_CASE("the simulator runs faster than real time and feeds the sonar driver",
 }
 
 TEST_CASE("a ping rate the range does not allow is refused at start", "[sim][sonar]") {
-  Child c({dockline_bin(), "run", "sonar_driver::SonarDriver", "-p", "scenario:=" + scen("default.yaml"), "-p",
+  Child c({dockline_bin(), "run", "sonar_driver::SonarDriver", "--params-file", source_dir() + "/config/vehicle.yaml",
+           "-p", "backend:=sim", "-p", "sim.scenario:=" + scen("default.yaml"), "-p",
            "range:=60.0", "-p", "ping_rate:=20.0"},
           product_plugin_env());
   REQUIRE(c.wait_exit(15) == 3);

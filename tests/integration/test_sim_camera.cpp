@@ -46,7 +46,8 @@ class Truth {
 };
 
 std::unique_ptr<Child> sim_camera() {
-  return std::make_unique<Child>(std::vector<std::string>{dockline_bin(), "run", "sim_camera::SimCamera", "--ns", "sim", "-p",
+  return std::make_unique<Child>(std::vector<std::string>{dockline_bin(), "run", "sim::SimCamera", "--ns", "sim",
+                "--params-file", source_dir() + "/config/vehicle.yaml", "-p",
                 "scenario:=" + source_dir() + "/config/scenarios/default.yaml", "-p",
                 "calibration_file:=" + source_dir() + "/config/calibration/manta_g917.yaml", "-p", "render_rate:=4.0"},
                                  product_plugin_env());

@@ -14,7 +14,7 @@ namespace {
 sim::CameraIntrinsics calib() {
   return sim::CameraIntrinsics::load(dockline::testing::source_dir() + "/config/calibration/manta_g917.yaml");
 }
-Intrinsics intr(const sim::CameraIntrinsics& c) { return {c.K, c.dist}; }
+Intrinsics intr(const sim::CameraIntrinsics& c) { return c.pinhole(); }
 // The component `dist` metres ahead, seen at `yaw` (its marker 0 faces the camera at yaw 0).
 sim::CameraScene scene_at(double dist, double yaw, double lateral = 0) {
   sim::CameraScene s;
@@ -35,7 +35,7 @@ sim::CameraScene scene_at(double dist, double yaw, double lateral = 0) {
 
 TEST_CASE("the dock pose from all visible markers is within 3 cm at 2 m", "[camera_detector]") {
   auto c = calib();
-  sim::DockGeometry g;
+  DockGeometry g;
   sim::CameraModel model(c, g, 7);
   MarkerDetector det({});
   for (double yaw : {0.0, 0.3, M_PI / 4}) {
@@ -57,7 +57,7 @@ TEST_CASE("the dock pose from all visible markers is within 3 cm at 2 m", "[came
 
 TEST_CASE("markers outside the region of interest are not searched", "[camera_detector]") {
   auto c = calib();
-  sim::DockGeometry g;
+  DockGeometry g;
   sim::CameraModel model(c, g, 7);
   cv::Mat img;
   model.render(scene_at(2.0, 0.0), 1, img);
@@ -68,7 +68,7 @@ TEST_CASE("markers outside the region of interest are not searched", "[camera_de
 
 TEST_CASE("LED detection: the ROI keeps the component and drops surface glints", "[camera_detector]") {
   auto c = calib();
-  sim::DockGeometry g;
+  DockGeometry g;
   sim::CameraModel model(c, g, 11);
   auto s = scene_at(6.0, 0.0);
   s.camera_depth = 1.0;  // near the surface: glints in the upper image

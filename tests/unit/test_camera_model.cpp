@@ -16,6 +16,7 @@
 
 #include "dockline/sim/camera_model.hpp"
 
+using namespace dockline;
 using namespace dockline::sim;
 
 namespace {

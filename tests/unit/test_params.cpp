@@ -1,7 +1,7 @@
 #include <catch2/catch.hpp>
 
-#include "dockline/core/error.hpp"
-#include "dockline/core/params.hpp"
+#include "dockline/base/error.hpp"
+#include "dockline/base/params.hpp"
 #include "test_support.hpp"
 
 using namespace dockline;

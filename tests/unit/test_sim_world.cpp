@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "dockline/core/error.hpp"
+#include "dockline/base/error.hpp"
 #include "dockline/sim/scene.hpp"
 #include "dockline/sim/world.hpp"
 #include "test_support.hpp"
@@ -168,7 +168,7 @@ TEST_CASE("the docking component appears in the sonar at its range and bearing",
   w.vehicle_p = {-20, -5, 2.5};       // 20 m south, 5 m west of the component at 2.5 m
   w.component_p = {0, 0, 2.5};
   w.platform_p = {0, 0, -60};  // platform out of the fan: only the component is seen
-  Mount m{{0, 0, 0}, 0};
+  SensorMount m{{0, 0, 0}, 0};
   FlsScene scene;
   b.build(w, m, scene);
   cv::Mat img;
@@ -185,7 +185,7 @@ TEST_CASE("the camera scene puts the component straight ahead when the vehicle f
   WorldPoses w;
   w.vehicle_p = {-2, 0, 2.5};
   w.component_p = {0, 0, 2.5};
-  Mount m{{0, 0, 0}, 0};
+  SensorMount m{{0, 0, 0}, 0};
   auto cs = build_camera_scene(calm(), DockGeometry{}, w, m);
   Eigen::Vector3d t = cs.T_cam_comp.translation();
   CHECK(t.z() == Approx(2.0));   // forward

@@ -10,7 +10,7 @@
 #include "dockline/sim/scenario.hpp"
 #include "dockline/sim/world.hpp"
 #include "dockline/winch_controller/winch_controller.hpp"
-#include "dockline/winch_controller/world_hardware.hpp"
+#include "dockline/sim/winch_hardware.hpp"
 #include "test_support.hpp"
 
 using namespace dockline;
@@ -67,7 +67,7 @@ struct Rig {
   }
   double depth() const { return world.component_position().z(); }
   sim::World world;
-  WorldHardware hw;
+  sim::WinchWorldHardware hw;
   WinchController ctl;
 };
 

@@ -48,7 +48,7 @@ double fls_hz(int beams, int bins, double seconds, const sim::Scenario& sc) {
 
 double camera_hz(bool with_roi, double seconds, const std::string& calib) {
   auto in = sim::CameraIntrinsics::load(calib);
-  sim::DockGeometry g;
+  DockGeometry g;
   sim::CameraModel model(in, g, 3);
   sim::CameraScene s;
   Eigen::Matrix3d R;
@@ -64,7 +64,7 @@ double camera_hz(bool with_roi, double seconds, const std::string& calib) {
   // The ROI of eq. (14)-(16) at 2.5 m with w = 0.6 m and the depth limits: about 800 x 1600 px.
   std::optional<cv::Rect> roi;
   if (with_roi) roi = cv::Rect(static_cast<int>(c.x) - 400, static_cast<int>(c.y) - 800, 800, 1600);
-  camera_detector::Intrinsics ci{in.K, in.dist};
+  const PinholeCamera ci = in.pinhole();
   camera_detector::MarkerDetector markers({});
   camera_detector::LedParams lp;
   int n = 0;

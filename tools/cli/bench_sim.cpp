@@ -5,7 +5,8 @@
 
 #include "cli.hpp"
 #include "dockline/core/clock.hpp"
-#include "dockline/core/error.hpp"
+#include "dockline/base/error.hpp"
+#include "dockline/base/frames.hpp"
 #include "dockline/sim/camera_model.hpp"
 #include "dockline/sim/fls_model.hpp"
 #include "dockline/sim/scene.hpp"
@@ -22,14 +23,15 @@ int bench_sim(Args& a) {
   a.no_more_options();
   auto sc = sim::load_scenario(scenario);
   sim::World world(sc);
-  sim::DockGeometry geom;
+  DockGeometry geom;
   sim::FlsConfig fc;
   fc.beams = 512;
   fc.bins = 500;
   sim::FlsModel fls(fc);
   sim::FlsSceneBuilder builder(sc, geom);
   sim::CameraModel cam(sim::CameraIntrinsics::load(calib), geom, sc.seed);
-  sim::Mount sonar_mount{{0.9, 0, 0.05}, 5 * M_PI / 180}, cam_mount{{0.95, 0, 0.1}, 0};
+  const VehicleMounts mounts = load_vehicle_mounts(std::string(DOCKLINE_SOURCE_DIR) + "/config/vehicle.yaml");
+  const SensorMount sonar_mount = mounts.sonar, cam_mount = mounts.camera;
   // A straight approach, so the dock fills more of the sensors as the run goes on.
   sim::Setpoint sp;
   sp.value = {sc.dock_ne.x() - 3, sc.dock_ne.y(), sc.component_depth, 0};

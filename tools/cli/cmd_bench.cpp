@@ -13,7 +13,7 @@
 #include <unordered_map>
 
 #include "cli.hpp"
-#include "dockline/core/error.hpp"
+#include "dockline/base/error.hpp"
 #include "dockline/core/pubsub.hpp"
 #include "dockline/core/runtime.hpp"
 #include "dockline/topics.hpp"

@@ -11,7 +11,7 @@
 #include "dockline/bringup/launch.hpp"
 #include "dockline/bringup/runner.hpp"
 #include "dockline/core/component.hpp"
-#include "dockline/core/error.hpp"
+#include "dockline/base/error.hpp"
 #include "dockline/core/log.hpp"
 #include "dockline/core/runtime.hpp"
 

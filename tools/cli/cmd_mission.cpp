@@ -22,7 +22,7 @@
 
 #include "cli.hpp"
 #include "dockline/bringup/launch.hpp"
-#include "dockline/core/error.hpp"
+#include "dockline/base/error.hpp"
 #include "dockline/core/executor.hpp"
 #include "dockline/core/pubsub.hpp"
 #include "dockline/core/runtime.hpp"

@@ -7,7 +7,7 @@
 #include <random>
 
 #include "cli.hpp"
-#include "dockline/core/error.hpp"
+#include "dockline/base/error.hpp"
 #include "dockline/core/pubsub.hpp"
 #include "dockline/core/runtime.hpp"
 #include "dockline/topics.hpp"

@@ -19,7 +19,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "cli.hpp"
-#include "dockline/core/error.hpp"
+#include "dockline/base/error.hpp"
 #include "dockline/core/msg.hpp"
 #include "dockline/recorder/mcap.hpp"
 #include "dockline/topics.hpp"

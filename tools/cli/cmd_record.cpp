@@ -16,7 +16,7 @@
 #include <thread>
 
 #include "cli.hpp"
-#include "dockline/core/error.hpp"
+#include "dockline/base/error.hpp"
 #include "dockline/core/names.hpp"
 #include "dockline/core/pubsub.hpp"
 #include "dockline/core/runtime.hpp"

@@ -8,7 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "cli.hpp"
-#include "dockline/core/error.hpp"
+#include "dockline/base/error.hpp"
 #include "dockline/core/graph.hpp"
 #include "dockline/core/names.hpp"
 #include "dockline/core/runtime.hpp"

@@ -14,7 +14,7 @@
 #include <thread>
 
 #include "cli.hpp"
-#include "dockline/core/error.hpp"
+#include "dockline/base/error.hpp"
 #include "dockline/core/graph.hpp"
 #include "dockline/core/names.hpp"
 #include "dockline/core/runtime.hpp"

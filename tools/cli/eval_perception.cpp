@@ -11,7 +11,8 @@
 
 #include "cli.hpp"
 #include "dockline/camera_detector/camera_detector.hpp"
-#include "dockline/core/error.hpp"
+#include "dockline/base/error.hpp"
+#include "dockline/base/frames.hpp"
 #include "dockline/fusion/fixes.hpp"
 #include "dockline/sim/camera_model.hpp"
 #include "dockline/sim/scene.hpp"
@@ -53,22 +54,24 @@ int eval_perception(Args& a) {
   sc.vehicle_start = {p0.x(), p0.y(), depth};
   sc.vehicle_yaw = std::atan2(-dir.y(), -dir.x());
   sim::World world(sc);
-  sim::DockGeometry geom;
+  DockGeometry geom;
   sim::FlsConfig fc0;
   fc0.seed = sim::sonar_seed(sc);
   sim::FlsModel fls(sim::fls_config_for(sc, fc0));
   sim::FlsSceneBuilder builder(sc, geom);
   auto intr = sim::CameraIntrinsics::load(calib);
   sim::CameraModel cam(intr, geom, sim::camera_seed(sc));
-  sim::Mount sonar_mount{{0.9, 0, 0.05}, 5 * M_PI / 180}, cam_mount{{0.95, 0, 0.10}, 0};
+  const VehicleMounts mounts = load_vehicle_mounts(std::string(DOCKLINE_SOURCE_DIR) + "/config/vehicle.yaml");
+  const SensorMount sonar_mount = mounts.sonar, cam_mount = mounts.camera;
   sonar_detector::FlsDetector det({});
   camera_detector::MarkerDetector markers({});
-  camera_detector::Intrinsics ci{intr.K, intr.dist};
+  const PinholeCamera ci = intr.pinhole();
   fusion::FixConfig fc;
+  fc.mounts = mounts;
   fc.dock_depth = sc.component_depth;
   fusion::FixBuilder fixes(fc);
   fusion::DockTracker tracker;
-  const fusion::Intrinsics fk{intr.K(0, 0), intr.K(1, 1), intr.K(0, 2), intr.K(1, 2)};
+  const PinholeCamera& fk = ci;
   sim::Setpoint sp;
   Eigen::Vector2d goal = dock + dir * 1.0;
   sp.value = {goal.x(), goal.y(), depth, sc.vehicle_yaw};

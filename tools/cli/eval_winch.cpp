@@ -13,11 +13,11 @@
 
 #include "cli.hpp"
 #include "dockline/bringup/launch.hpp"
-#include "dockline/core/error.hpp"
+#include "dockline/base/error.hpp"
 #include "dockline/sim/scenario.hpp"
 #include "dockline/sim/world.hpp"
 #include "dockline/winch_controller/winch_controller.hpp"
-#include "dockline/winch_controller/world_hardware.hpp"
+#include "dockline/sim/winch_hardware.hpp"
 
 namespace dockline::cli {
 
@@ -80,7 +80,7 @@ int eval_winch(Args& a) {
   }
   const double target = sc.component_depth;
   sim::World world(sc);
-  wc::WorldHardware hw(world, 10.0);  // the SIL component pressure rate
+  sim::WinchWorldHardware hw(world, 10.0);  // the SIL component pressure rate
   std::unique_ptr<wc::WinchController> ctl;
   try {
     ctl = std::make_unique<wc::WinchController>(cfg, wc::Mode::Standby, target);

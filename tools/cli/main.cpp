@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "cli.hpp"
-#include "dockline/core/error.hpp"
+#include "dockline/base/error.hpp"
 #include "dockline/core/runtime.hpp"
 
 namespace dockline::cli {

@@ -8,7 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "dockline/core/error.hpp"
+#include "dockline/base/error.hpp"
 
 namespace dockline::cli {
 

@@ -9,15 +9,13 @@
 
 namespace dockline::camera_detector {
 
-Direction pixel_direction(const Intrinsics& in, const cv::Point2d& px) {
-  cv::Point2d p = px;
-  if (!in.dist.empty()) {
-    std::vector<cv::Point2d> src{px}, dst;
-    cv::undistortPoints(src, dst, in.K, in.dist, cv::noArray(), in.K);
-    p = dst[0];
-  }
-  return {std::atan((p.x - in.K(0, 2)) / in.K(0, 0)), std::atan((p.y - in.K(1, 2)) / in.K(1, 1))};
-}
+Direction pixel_direction(const Intrinsics& in, const cv::Point2d& px) { return in.angles(px.x, px.y); }
+
+namespace {
+// OpenCV's form of the camera model, for solvePnP and projectPoints.
+cv::Matx33d camera_matrix(const PinholeCamera& c) { return {c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1}; }
+std::vector<double> distortion(const PinholeCamera& c) { return {c.dist.begin(), c.dist.end()}; }
+}  // namespace
 
 std::vector<LedBlob> detect_leds(const cv::Mat& image, const std::optional<cv::Rect>& roi, const LedParams& p,
                                  const Intrinsics& in) {
@@ -94,7 +92,9 @@ std::vector<Marker> MarkerDetector::detect(const cv::Mat& gray, const std::optio
   return out;
 }
 
-DockPose estimate_dock_pose(const std::vector<Marker>& markers, const sim::DockGeometry& g, const Intrinsics& in) {
+DockPose estimate_dock_pose(const std::vector<Marker>& markers, const DockGeometry& g, const Intrinsics& cam) {
+  const cv::Matx33d K = camera_matrix(cam);
+  const std::vector<double> dist = distortion(cam);
   DockPose pose;
   std::vector<cv::Point3d> obj;
   std::vector<cv::Point2d> img;
@@ -115,15 +115,15 @@ DockPose estimate_dock_pose(const std::vector<Marker>& markers, const sim::DockG
   if (pose.markers_used == 1) {
     // One planar square: IPPE is the right solver (and unique up to its known ambiguity).
     std::vector<cv::Point3d> o = obj;
-    ok = cv::solvePnP(o, img, in.K, in.dist, rvec, tvec, false, cv::SOLVEPNP_IPPE);
+    ok = cv::solvePnP(o, img, K, dist, rvec, tvec, false, cv::SOLVEPNP_IPPE);
   } else {
-    ok = cv::solvePnP(obj, img, in.K, in.dist, rvec, tvec, false, cv::SOLVEPNP_SQPNP);
-    if (ok) cv::solvePnPRefineLM(obj, img, in.K, in.dist, rvec, tvec);
+    ok = cv::solvePnP(obj, img, K, dist, rvec, tvec, false, cv::SOLVEPNP_SQPNP);
+    if (ok) cv::solvePnPRefineLM(obj, img, K, dist, rvec, tvec);
   }
   if (!ok) return pose;
   std::vector<cv::Point2d> proj;
   cv::Mat J;
-  cv::projectPoints(obj, rvec, tvec, in.K, in.dist, proj, J);
+  cv::projectPoints(obj, rvec, tvec, K, dist, proj, J);
   double ss = 0;
   for (std::size_t i = 0; i < img.size(); ++i) ss += std::pow(cv::norm(proj[i] - img[i]), 2);
   const double dof = std::max<double>(1, 2.0 * static_cast<double>(img.size()) - 6);

@@ -49,9 +49,8 @@ class CameraDetector : public Component {
     mp.aruco3 = p.get<bool>("aruco3");
     markers_ = std::make_unique<MarkerDetector>(mp);
     ctx.subscribe(topics::kCameraInfo, [this](const MsgPtr<m::CameraInfo>& ci) {
-      Intrinsics in;
-      in.K = cv::Matx33d(ci->k);
-      for (auto d : seq_view(ci->d)) in.dist.push_back(d);
+      const auto in = PinholeCamera::from_k(ci->k, ci->d._buffer, static_cast<int>(ci->d._length),
+                                            static_cast<int>(ci->width), static_cast<int>(ci->height));
       std::lock_guard lk(m_);
       intr_ = in;
     });
@@ -72,6 +71,11 @@ class CameraDetector : public Component {
       roi = roi_;
     }
     if (!in) return;  // intrinsics come with camera/info
+    // The calibration is the full sensor's; this image may be a hardware ROI, binned.
+    const ImageWindow win{static_cast<int>(im.roi_offset_x), static_cast<int>(im.roi_offset_y),
+                          std::max<int>(1, static_cast<int>(im.binning_x)), std::max<int>(1, static_cast<int>(im.binning_y))};
+    const PinholeCamera cam = in->for_image(win.x0, win.y0, static_cast<int>(im.roi_width),
+                                            static_cast<int>(im.roi_height), win.bx, win.by);
     const std::string enc = im.encoding ? im.encoding : "";
     if (im.data._length < static_cast<uint64_t>(im.step) * im.height || (enc != "mono8" && enc != "bayer_rggb8")) {
       ctx_.count_dropped();
@@ -90,9 +94,13 @@ class CameraDetector : public Component {
     bool search = true;
     if (p.get<bool>("use_roi")) {
       const double age = roi ? static_cast<double>(im.header.stamp_ns - roi->header.stamp_ns) * 1e-9 : 1e9;
-      if (roi && roi->valid && std::abs(age) <= p.get<double>("roi_max_age"))
-        window = cv::Rect(static_cast<int>(roi->x), static_cast<int>(roi->y), static_cast<int>(roi->width),
-                          static_cast<int>(roi->height));
+      if (roi && roi->valid && std::abs(age) <= p.get<double>("roi_max_age")) {
+        // fusion's window is in full-sensor pixels
+        const Eigen::Vector2d a = win.to_image(roi->x, roi->y);
+        const Eigen::Vector2d b = win.to_image(roi->x + roi->width, roi->y + roi->height);
+        window = cv::Rect(cv::Point(static_cast<int>(std::floor(a.x())), static_cast<int>(std::floor(a.y()))),
+                          cv::Point(static_cast<int>(std::ceil(b.x())), static_cast<int>(std::ceil(b.y()))));
+      }
       else if (p.get<bool>("require_roi"))
         search = false;
     }
@@ -100,20 +108,26 @@ class CameraDetector : public Component {
     lp.h_min = p.get<int>("h_min"), lp.h_max = p.get<int>("h_max"), lp.s_min = p.get<int>("s_min");
     lp.v_min = p.get<int>("v_min"), lp.v_saturated = p.get<int>("v_saturated");
     lp.min_area_px = p.get<double>("led_min_area");
-    auto leds = search ? detect_leds(colour.empty() ? grey : colour, window, lp, *in) : std::vector<LedBlob>{};
+    auto leds = search ? detect_leds(colour.empty() ? grey : colour, window, lp, cam) : std::vector<LedBlob>{};
     auto out = make_msg<m::LedDetections>();
     out->header.stamp_ns = im.header.stamp_ns;
     set_string(out->header.frame_id, get_string(im.header.frame_id));
     out->frame_count = im.frame_count;
     out->roi_used = window.has_value();
-    if (window) out->roi_x = window->x, out->roi_y = window->y, out->roi_width = window->width, out->roi_height = window->height;
+    if (window) {  // in full-sensor pixels, as fusion sent it
+      const Eigen::Vector2d a = win.to_sensor(window->x, window->y);
+      out->roi_x = static_cast<uint32_t>(std::max(0.0, std::round(a.x()))), out->roi_y = static_cast<uint32_t>(std::max(0.0, std::round(a.y())));
+      out->roi_width = static_cast<uint32_t>(window->width * win.bx), out->roi_height = static_cast<uint32_t>(window->height * win.by);
+    }
     auto* d = seq_resize(out->detections, leds.size());
-    for (std::size_t i = 0; i < leds.size(); ++i)
-      d[i] = {leds[i].px.x, leds[i].px.y, leds[i].area, leds[i].dir.azimuth, leds[i].dir.elevation, leds[i].score};
+    for (std::size_t i = 0; i < leds.size(); ++i) {
+      const Eigen::Vector2d px = win.to_sensor(leds[i].px.x, leds[i].px.y);  // published in full-sensor pixels
+      d[i] = {px.x(), px.y(), leds[i].area, leds[i].dir.azimuth, leds[i].dir.elevation, leds[i].score};
+    }
     leds_pub_->publish(std::move(out));
     if (!p.get<bool>("aruco")) return;
     auto found = markers_->detect(grey);
-    auto pose = estimate_dock_pose(found, geom_, *in);
+    auto pose = estimate_dock_pose(found, geom_, cam);
     auto mk = make_msg<m::MarkerDetections>();
     mk->header.stamp_ns = im.header.stamp_ns;
     set_string(mk->header.frame_id, get_string(im.header.frame_id));
@@ -121,7 +135,10 @@ class CameraDetector : public Component {
     auto* md = seq_resize(mk->markers, found.size());
     for (std::size_t i = 0; i < found.size(); ++i) {
       md[i].id = found[i].id;
-      for (int k = 0; k < 4; ++k) md[i].corners[2 * k] = found[i].corners[k].x, md[i].corners[2 * k + 1] = found[i].corners[k].y;
+      for (int k = 0; k < 4; ++k) {
+        const Eigen::Vector2d c = win.to_sensor(found[i].corners[k].x, found[i].corners[k].y);
+        md[i].corners[2 * k] = c.x(), md[i].corners[2 * k + 1] = c.y();
+      }
       md[i].reprojection_error = pose.reprojection_error;
     }
     mk->pose_valid = pose.valid;
@@ -139,7 +156,7 @@ class CameraDetector : public Component {
   Context& ctx_;
   std::shared_ptr<Publisher<m::LedDetections>> leds_pub_;
   std::shared_ptr<Publisher<m::MarkerDetections>> markers_pub_;
-  sim::DockGeometry geom_;
+  DockGeometry geom_;
   std::unique_ptr<MarkerDetector> markers_;
   std::mutex m_;
   std::optional<Intrinsics> intr_;

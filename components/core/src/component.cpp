@@ -9,10 +9,10 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "dockline/core/error.hpp"
+#include "dockline/base/error.hpp"
 #include "dockline/core/log.hpp"
 #include "dockline/core/runtime.hpp"
-#include "dockline/topics.hpp"
+#include "dockline/core/runtime_topics.hpp"
 
 namespace dockline {
 

@@ -9,7 +9,7 @@
 
 #include "dockline/core/pubsub.hpp"
 #include "dockline/core/runtime.hpp"
-#include "dockline/topics.hpp"
+#include "dockline/core/runtime_topics.hpp"
 
 namespace dockline {
 

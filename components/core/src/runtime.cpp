@@ -6,10 +6,10 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "dockline/core/error.hpp"
+#include "dockline/base/error.hpp"
 #include "dockline/core/names.hpp"
 #include "dockline/core/pubsub.hpp"
-#include "dockline/topics.hpp"
+#include "dockline/core/runtime_topics.hpp"
 
 namespace dockline {
 

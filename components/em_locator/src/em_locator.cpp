@@ -4,13 +4,10 @@
 
 #include <Eigen/Geometry>
 
+#include "dockline/base/frames.hpp"
+
 namespace dockline::em_locator {
 
-Eigen::Matrix3d body_to_ned_rotation(double roll, double pitch, double yaw) {
-  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
-}
 
 const char* em_status_name(EmStatus s) {
   switch (s) {

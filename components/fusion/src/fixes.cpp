@@ -7,14 +7,12 @@
 namespace dockline::fusion {
 
 FixBuilder::FixBuilder(const FixConfig& c) : c_(c) {
-  const Eigen::Matrix3d R_b_s = Eigen::AngleAxisd(-c.sonar_tilt, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  Eigen::Matrix3d opt;  // optical axes in a forward sensor frame: x_c = y, y_c = z, z_c = x
-  opt << 0, 0, 1, 1, 0, 0, 0, 1, 0;
-  cam_.R_b_c = Eigen::AngleAxisd(-c.camera_tilt, Eigen::Vector3d::UnitY()).toRotationMatrix() * opt;
-  cam_.t_b_c = c.camera_t_b;
+  const Eigen::Matrix3d R_b_s = c.mounts.sonar.R_body_sensor();
+  cam_.R_b_c = c.mounts.camera.R_body_optical();
+  cam_.t_b_c = c.mounts.camera.t_body;
   // eq. (9): P_c = R_s^c P_s + t_s^c, from the two mounts (any rotation).
   ext_.R_s_c = cam_.R_b_c.transpose() * R_b_s;
-  ext_.t_s_c = cam_.R_b_c.transpose() * (c.sonar_t_b - c.camera_t_b);
+  ext_.t_s_c = cam_.R_b_c.transpose() * (c.mounts.sonar.t_body - c.mounts.camera.t_body);
 }
 
 Roi FixBuilder::roi(const SonarReturn& s, double auv_depth, const Intrinsics& k, int w, int h) const {
@@ -23,7 +21,7 @@ Roi FixBuilder::roi(const SonarReturn& s, double auv_depth, const Intrinsics& k,
 }
 
 Fix FixBuilder::fls_only(const SonarReturn& s, const NavPose& nav, double t) const {
-  const Eigen::Vector3d sonar = body_to_ned(c_.sonar_t_b, nav);
+  const Eigen::Vector3d sonar = body_to_ned(c_.mounts.sonar.t_body, nav);
   const double dz = c_.dock_depth - sonar.z();
   const double horiz = std::sqrt(std::max(0.0, s.range * s.range - dz * dz));
   const double bearing = nav.yaw + s.azimuth;
@@ -32,7 +30,7 @@ Fix FixBuilder::fls_only(const SonarReturn& s, const NavPose& nav, double t) con
   f.source = FixSource::FlsOnly;
   f.position = {sonar.x() + horiz * std::cos(bearing), sonar.y() + horiz * std::sin(bearing), c_.dock_depth};
   const double sa = c_.noise.azimuth * horiz;
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(bearing, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Matrix3d R = yaw_rotation(bearing);
   f.covariance = R * Eigen::Vector3d(c_.noise.range * c_.noise.range, sa * sa, 4.0).asDiagonal() * R.transpose();
   return f;
 }

@@ -8,23 +8,17 @@
 
 namespace dockline::fusion {
 
-CameraAngles angles_from_pixel(double u, double v, const Intrinsics& k) {
-  // eq. (6)
-  return {std::atan((u - k.cx) / k.fx), std::atan((v - k.cy) / k.fy)};
+CameraAngles angles_from_pixel(double u, double v, const Intrinsics& k) { return k.angles(u, v); }  // eq. (6)
+
+Eigen::Vector2d pixel_from_angles(const CameraAngles& a, const Intrinsics& k) { return k.pixel(a); }
+
+Eigen::Vector2d project(const Eigen::Vector3d& p_c, const Intrinsics& k) {  // eq. (5)
+  Eigen::Vector2d px;
+  k.project(p_c, px);
+  return px;
 }
 
-Eigen::Vector2d pixel_from_angles(const CameraAngles& a, const Intrinsics& k) {
-  return {k.fx * std::tan(a.azimuth) + k.cx, k.fy * std::tan(a.elevation) + k.cy};
-}
-
-Eigen::Vector2d project(const Eigen::Vector3d& p_c, const Intrinsics& k) {
-  // eq. (5)
-  return {k.fx * p_c.x() / p_c.z() + k.cx, k.fy * p_c.y() / p_c.z() + k.cy};
-}
-
-Eigen::Vector3d ray_from_pixel(double u, double v, const Intrinsics& k) {
-  return {(u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0};
-}
+Eigen::Vector3d ray_from_pixel(double u, double v, const Intrinsics& k) { return k.ray(u, v); }
 
 Eigen::Matrix3d eq7_as_printed(double psi, double theta, double phi) {
   const double cps = std::cos(psi), sps = std::sin(psi);
@@ -59,7 +53,8 @@ Eigen::Vector3d Extrinsics::to_sonar(const Eigen::Vector3d& p_c) const {
 Eigen::Vector3d fuse_eq13(const SonarReturn& s, double u, double v, const Intrinsics& k,
                           double x_s_c) {
   const double z_c = s.range * std::cos(s.azimuth) + x_s_c;  // eq. (12)
-  return {(u - k.cx) / k.fx * z_c, (v - k.cy) / k.fy * z_c, z_c};  // eq. (13)
+  const Eigen::Vector3d ray = k.ray(u, v);
+  return {ray.x() * z_c, ray.y() * z_c, z_c};  // eq. (13)
 }
 
 std::optional<Eigen::Vector3d> fuse_general(const SonarReturn& s, double u, double v,
@@ -96,8 +91,10 @@ Roi compute_roi(double r, double theta_s, double auv_depth, double d_min, double
   roi.z_c = p_c.z();
   if (!(roi.z_c > 0.0) || image_w <= 0 || image_h <= 0) return roi;
   // eq. (14); as printed u_min uses x_c + w, which is the larger for z_c > 0: ordered here.
-  const double ua = k.fx * (roi.x_c + w) / roi.z_c + k.cx;
-  const double ub = k.fx * (roi.x_c - w) / roi.z_c + k.cx;
+  // The window's edges go through the camera model (distortion included; eq. 14-15 are
+  // its pinhole case).
+  const double ua = project({roi.x_c + w, 0.0, roi.z_c}, k).x();
+  const double ub = project({roi.x_c - w, 0.0, roi.z_c}, k).x();
   roi.u_lo = std::min(ua, ub);
   roi.u_hi = std::max(ua, ub);
   // eq. (16), camera y down; d_min - Z >= -Z for d_min >= 0, so d_min = 0 is as printed.
@@ -105,8 +102,8 @@ Roi compute_roi(double r, double theta_s, double auv_depth, double d_min, double
   roi.y_c_min = std::max({-auv_depth, d_min - auv_depth, -reach});
   roi.y_c_max = std::min(std::max(0.0, d_max - auv_depth), reach);
   // eq. (15)
-  roi.v_lo = k.fy * roi.y_c_min / roi.z_c + k.cy;
-  roi.v_hi = k.fy * roi.y_c_max / roi.z_c + k.cy;
+  roi.v_lo = project({roi.x_c, roi.y_c_min, roi.z_c}, k).y();
+  roi.v_hi = project({roi.x_c, roi.y_c_max, roi.z_c}, k).y();
   if (roi.y_c_min > roi.y_c_max) return roi;
   const double u0 = std::max(0.0, std::floor(roi.u_lo));
   const double u1 = std::min(double(image_w - 1), std::ceil(roi.u_hi));
@@ -153,10 +150,7 @@ Mount Mount::forward_camera(Eigen::Vector3d t_b_c) {
 }
 
 Eigen::Matrix3d body_to_ned_rotation(const NavPose& nav) {
-  return (Eigen::AngleAxisd(nav.yaw, Eigen::Vector3d::UnitZ()) *
-          Eigen::AngleAxisd(nav.pitch, Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(nav.roll, Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
+  return dockline::body_to_ned_rotation(nav.roll, nav.pitch, nav.yaw);
 }
 
 Eigen::Vector3d camera_to_body(const Eigen::Vector3d& p_c, const Mount& m) {

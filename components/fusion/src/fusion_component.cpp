@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 
+#include "dockline/base/frames.hpp"
 #include "dockline/core/component.hpp"
 #include "dockline/fusion/dock_tracker.hpp"
 #include "dockline/fusion/fixes.hpp"
@@ -20,13 +21,9 @@ constexpr double kDeg = M_PI / 180.0;
 class FusionComponent : public Component {
  public:
   static ParamSchema schema() {
-    return ParamSchema()
-        .add_doubles("sonar_mount_xyz", std::vector<double>{0.9, 0.0, 0.05}, "m", "sonar position in the body frame")
-        .read_only()
-        .add_double("sonar_tilt_deg", 5.0, "deg", "sonar downward tilt").range(-45, 45).read_only()
-        .add_doubles("camera_mount_xyz", std::vector<double>{0.95, 0.0, 0.10}, "m", "camera position in the body frame")
-        .read_only()
-        .add_double("camera_tilt_deg", 0.0, "deg", "camera downward tilt").range(-60, 60).read_only()
+    ParamSchema s;
+    declare_vehicle_mounts(s);  // config/vehicle.yaml
+    return s
         .add_double("dock_depth", 2.5, "m", "expected depth of the docking component (FLS-only fixes)").range(0, 200)
         .add_double("depth_min", 0.5, "m", "shallowest deployment depth of the component (ROI, eq. 16)").range(0, 200)
         .add_double("depth_max", 6.0, "m", "deepest deployment depth of the component (ROI, eq. 16)").range(0, 200)
@@ -50,8 +47,7 @@ class FusionComponent : public Component {
         fix_pub_(ctx.publisher(topics::kDockFix)),
         est_pub_(ctx.publisher(topics::kDockEstimate)) {
     auto& p = ctx.params();
-    for (const char* k : {"sonar_mount_xyz", "camera_mount_xyz"})
-      if (p.get<std::vector<double>>(k).size() != 3) throw Error(std::string(k) + " needs 3 values [x, y, z]");
+    mounts_ = vehicle_mounts(p);
     configure();
     ctx.on_param_changed([this](const std::string&) { configure(); });
     ctx.subscribe(topics::kNavState, [this](const MsgPtr<m::NavState>& n) {
@@ -60,7 +56,9 @@ class FusionComponent : public Component {
     });
     ctx.subscribe(topics::kCameraInfo, [this](const MsgPtr<m::CameraInfo>& ci) {
       std::lock_guard lk(m_);
-      intr_ = Intrinsics{ci->k[0], ci->k[4], ci->k[2], ci->k[5]};
+      // The full calibrated image: LED pixels and the ROI are in its coordinates.
+      intr_ = PinholeCamera::from_k(ci->k, ci->d._buffer, static_cast<int>(ci->d._length), static_cast<int>(ci->width),
+                                    static_cast<int>(ci->height));
       img_w_ = static_cast<int>(ci->width), img_h_ = static_cast<int>(ci->height);
     });
     ctx.subscribe(topics::kLedDetections, [this](const MsgPtr<m::LedDetections>& l) {
@@ -123,15 +121,8 @@ class FusionComponent : public Component {
   }
   FixConfig fixes_config_base() const {
     auto& p = ctx_.params();
-    auto v = [&](const char* k) {
-      auto x = p.get<std::vector<double>>(k);
-      return Eigen::Vector3d(x[0], x[1], x[2]);
-    };
     FixConfig fc;
-    fc.sonar_t_b = v("sonar_mount_xyz");
-    fc.sonar_tilt = p.get<double>("sonar_tilt_deg") * kDeg;
-    fc.camera_t_b = v("camera_mount_xyz");
-    fc.camera_tilt = p.get<double>("camera_tilt_deg") * kDeg;
+    fc.mounts = mounts_;
     fc.fls_half_aperture = p.get<double>("fls_half_aperture_deg") * kDeg;
     return fc;
   }
@@ -180,7 +171,7 @@ class FusionComponent : public Component {
     }
     Fix f = fixes_->fls_only(s, pose, t);
     publish_fix(d.header.stamp_ns, dockline_msgs_msg_dds__DockFix__SOURCE_FLS_ONLY, nullptr, f, pose, s.range, s.azimuth,
-                std::atan2(f.position.z() - body_to_ned(fixes_config_base().sonar_t_b, pose).z(), s.range));
+                std::atan2(f.position.z() - body_to_ned(mounts_.sonar.t_body, pose).z(), s.range));
   }
 
   void on_markers(const m::MarkerDetections& md) {
@@ -256,6 +247,7 @@ class FusionComponent : public Component {
   std::shared_ptr<const m::NavState> nav_;
   std::shared_ptr<const m::LedDetections> leds_;
   std::optional<Intrinsics> intr_;
+  VehicleMounts mounts_;
   int img_w_ = 0, img_h_ = 0;
   DockTracker tracker_;
   double last_precise_t_ = -1e9;  // [s] time of the last FLS-FLC, ArUco or EM fix

@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 #include <yaml-cpp/yaml.h>
 
+#include "dockline/base/frames.hpp"
 #include "dockline/core/component.hpp"
 #include "dockline/guidance/docking_sequence.hpp"
 #include "dockline/topics.hpp"
@@ -131,9 +132,7 @@ class GuidanceComponent : public dockline::Component {
   double now() { return ctx_.clock().now_s(); }
 
   Eigen::Matrix3d body_to_ned() const {
-    return (Eigen::AngleAxisd(obs_.yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch_, Eigen::Vector3d::UnitY()) *
-            Eigen::AngleAxisd(roll_, Eigen::Vector3d::UnitX()))
-        .toRotationMatrix();
+    return body_to_ned_rotation(roll_, pitch_, obs_.yaw);
   }
 
   Config config() {

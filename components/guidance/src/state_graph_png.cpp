@@ -3,7 +3,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "dockline/core/error.hpp"
+#include "dockline/base/error.hpp"
 #include "dockline/guidance/docking_sequence.hpp"
 
 namespace dockline::guidance {

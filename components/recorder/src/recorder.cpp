@@ -6,6 +6,7 @@
 #include <map>
 #include <set>
 
+#include "dockline/core/error.hpp"
 #include "dockline/core/graph.hpp"
 #include "dockline/core/names.hpp"
 #include "dockline/core/pubsub.hpp"

@@ -10,6 +10,8 @@
 #include <utility>
 
 #include <opencv2/aruco.hpp>
+
+#include "dockline/base/rng.hpp"
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -40,22 +42,6 @@ const Rgb kLed = chroma(0.35f, 1.0f, 0.75f);  // guiding LEDs and sun glints (cy
 Rgb operator*(const Rgb& c, double k) { return {float(c[0] * k), float(c[1] * k), float(c[2] * k)}; }
 Rgb operator+(const Rgb& a, const Rgb& b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
 
-// Deterministic, platform-independent random numbers (splitmix64).
-struct Rng {
-  uint64_t s;
-  Rng(uint64_t a, uint64_t b, uint64_t c) : s(a * 0x9E3779B97F4A7C15ull ^ (b + 0x632BE59BD9B4E019ull)) {
-    s ^= c * 0xD1B54A32D192ED03ull;
-    next();
-  }
-  uint64_t next() {
-    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  double uniform(double lo, double hi) { return lo + (hi - lo) * double(next() >> 11) * 0x1.0p-53; }
-  int below(int n) { return int(next() % uint64_t(n)); }
-};
 
 float sat8(float v) { return v < 0.f ? 0.f : (v > 255.f ? 255.f : v); }
 
@@ -472,8 +458,8 @@ void CameraModel::render(const CameraScene& s, uint64_t frame, cv::Mat& out, boo
   if (env.sun_glints > 0 && ambient > 0) {
     const double s_lo = std::max(0.05, depth / 10.0), s_hi = 0.7;
     for (int i = 0; i < env.sun_glints && s_lo < s_hi; ++i) {
-      Rng base(seed_, 0x611A7, uint64_t(i));
-      Rng now(seed_ ^ 0x5EA5, frame, uint64_t(i));
+      auto base = Rng::keyed(seed_, 0x611A7, uint64_t(i));
+      auto now = Rng::keyed(seed_ ^ 0x5EA5, frame, uint64_t(i));
       const double az = base.uniform(-0.8, 0.8) + now.uniform(-0.01, 0.01);
       const double su = std::clamp(base.uniform(s_lo, s_hi) + now.uniform(-0.005, 0.005), s_lo, s_hi);
       const double size = base.uniform(0.03, 0.08);  // [m] on the surface
@@ -614,12 +600,13 @@ void CameraModel::render(const CameraScene& s, uint64_t frame, cv::Mat& out, boo
   const double sigma = std::max(0.0, env.noise) * gain_lin;
   if (sigma > 0.05) {
     const auto tiles = noise_tiles(sigma);
-    Rng rng(seed_, frame, 0x4015E);
+    auto rng = Rng::keyed(seed_, frame, 0x4015E);
     for (int y = 0; y < H; y += kNoiseBlock)
       for (int x = 0; x < W; x += kNoiseBlock) {
         const int bw = std::min(kNoiseBlock, W - x), bh = std::min(kNoiseBlock, H - y);
-        const int k = rng.below(kNoiseTiles);
-        const cv::Rect win(rng.below(kNoiseTile - bw + 1), rng.below(kNoiseTile - bh + 1), bw, bh);
+        const int k = int(rng.below(kNoiseTiles));
+        const int wx = int(rng.below(kNoiseTile - bw + 1));
+        const cv::Rect win(wx, int(rng.below(kNoiseTile - bh + 1)), bw, bh);
         cv::Mat blk = out(cv::Rect(x, y, bw, bh));
         cv::add(blk, tiles->pos[k](win), blk);
         cv::subtract(blk, tiles->neg[k](win), blk);

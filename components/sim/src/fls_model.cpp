@@ -10,10 +10,11 @@
 #include <string>
 #include <utility>
 
+#include "dockline/base/rng.hpp"
+
 namespace dockline::sim {
 namespace {
 
-constexpr uint64_t kGolden = 0x9e3779b97f4a7c15ULL;
 constexpr int kGaussStep = 64;       // samples per σ of the Gaussian table
 constexpr int kGaussSpan = 4;        // table covers 0..4 σ
 constexpr int kBvSamples = 1024;
@@ -22,26 +23,10 @@ constexpr int kLutShift = 15;        // pixel LUT index: float bits >> 15 (8 man
 constexpr float kRangeSigmaBins = 0.5f;
 constexpr float kOcclusionTolerance = 0.01f;  // [m] a scatterer lying on a plane stays visible
 
-// splitmix64 finaliser: a good 64-bit mixer, also a counter-based generator.
-constexpr uint64_t mix(uint64_t z) {
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-constexpr uint64_t hash(uint64_t a, uint64_t b) { return mix(a ^ mix(b + kGolden)); }
-constexpr uint64_t hash(uint64_t a, uint64_t b, uint64_t c) { return hash(hash(a, b), c); }
-constexpr uint64_t hash(uint64_t a, uint64_t b, uint64_t c, uint64_t d) { return hash(hash(a, b, c), d); }
-double unit(uint64_t x) { return static_cast<double>(x >> 11) * 0x1.0p-53; }  // [0, 1)
 
 // Salts keep the per-ping streams apart.
 enum Salt : uint64_t { kPixels = 1, kEvents = 2, kStripes = 3 };
 
-struct Rng {
-  uint64_t state;
-  uint64_t next() { return mix(state += kGolden); }
-  double uniform() { return unit(next()); }                                   // [0, 1)
-  uint64_t below(uint64_t n) { return next() % n; }
-};
 
 // Poisson count by summing Exp(1) arrival gaps: exact, and cheap for the rates used here.
 int poisson(Rng& rng, double mean) {
@@ -396,8 +381,8 @@ void FlsModel::render(const FlsScene& scene, uint64_t ping, cv::Mat& out) const 
   std::vector<float>& acc = scratch();
   accumulate(scene, acc);
   const int nb = cfg_.beams, nr = cfg_.bins;
-  const uint64_t key = hash(cfg_.seed, ping);
-  Rng events{hash(key, kEvents)};
+  const uint64_t key = hash64(cfg_.seed, ping);
+  Rng events{hash64(key, kEvents)};
 
   // Stripes: slot k holds a beam for stripe_persistence_pings pings; slots change at
   // staggered pings. Neighbouring beams are avoided so each stripe stays one column.
@@ -405,15 +390,15 @@ void FlsModel::render(const FlsScene& scene, uint64_t ping, cv::Mat& out) const 
   std::vector<int> taken;
   const uint64_t period = static_cast<uint64_t>(cfg_.stripe_persistence_pings);
   for (int k = 0; k < cfg_.stripe_count; ++k) {
-    const uint64_t phase = hash(cfg_.seed, kStripes, k) % period;
-    uint64_t hk = hash(cfg_.seed, kStripes, k, (ping + phase) / period);
+    const uint64_t phase = hash64(cfg_.seed, kStripes, k) % period;
+    uint64_t hk = hash64(cfg_.seed, kStripes, k, (ping + phase) / period);
     int beam = 0;
-    for (int attempt = 0; attempt < 16; ++attempt, hk = mix(hk)) {
+    for (int attempt = 0; attempt < 16; ++attempt, hk = mix64(hk)) {
       beam = static_cast<int>(hk % nb);
       if (std::none_of(taken.begin(), taken.end(), [&](int t) { return std::abs(t - beam) <= 1; })) break;
     }
     taken.push_back(beam);
-    stripe[beam] += static_cast<float>(cfg_.stripe_strength * (0.6 + 0.8 * unit(mix(hk ^ kGolden))));
+    stripe[beam] += static_cast<float>(cfg_.stripe_strength * (0.6 + 0.8 * unit_double(mix64(hk ^ kGolden))));
   }
 
   // DVL burst: an arc at one range across all beams.
@@ -443,13 +428,13 @@ void FlsModel::render(const FlsScene& scene, uint64_t ping, cv::Mat& out) const 
   if (!out.isContinuous()) out.release();
   out.create(nr, nb, CV_8UC1);
   uint8_t* px = out.ptr<uint8_t>();
-  const uint64_t pixel_key = hash(key, kPixels);
+  const uint64_t pixel_key = hash64(key, kPixels);
   const float* expq = exp_quantiles_.data();
   const float speckle_mix = static_cast<float>(cfg_.speckle), speckle_base = 1 - speckle_mix;
   constexpr uint64_t kExpMask = (1u << kExpBits) - 1;
   // Counter-based: the power of cell idx can be recomputed (for the spikes below).
   auto power_at = [&](size_t idx, float noise_power) {
-    const uint64_t r = mix(pixel_key + idx * kGolden);
+    const uint64_t r = mix64(pixel_key + idx * kGolden);
     const float e1 = expq[r & kExpMask], e2 = expq[(r >> kExpBits) & kExpMask];
     return acc[idx] * (speckle_base + speckle_mix * e1) + noise_power * e2;
   };

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "dockline/core/error.hpp"
+#include "dockline/base/error.hpp"
 
 namespace dockline::sim {
 

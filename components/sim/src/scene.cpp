@@ -6,12 +6,6 @@ namespace dockline::sim {
 
 namespace {
 
-Eigen::Matrix3d rpy_matrix(const Eigen::Vector3d& rpy) {
-  return (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
-}
-
 void add(std::vector<Scatterer>& v, const Eigen::Vector3d& p, const Eigen::Vector3d& n, double refl, double area) {
   v.push_back({p.cast<float>(), n.cast<float>(), static_cast<float>(refl), static_cast<float>(area)});
 }
@@ -83,18 +77,14 @@ uint64_t camera_seed(const Scenario& sc) { return sc.seed * 104729 + 3; }
 
 Eigen::Isometry3d body_to_world(const Eigen::Vector3d& p, const Eigen::Vector3d& rpy) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = rpy_matrix(rpy);
+  T.linear() = body_to_ned_rotation(rpy);
   T.translation() = p;
   return T;
 }
 
-Eigen::Isometry3d sensor_to_world(const WorldPoses& w, const Mount& m) {
+Eigen::Isometry3d sensor_to_world(const WorldPoses& w, const SensorMount& m) {
   Eigen::Isometry3d body = body_to_world(w.vehicle_p, w.vehicle_rpy);
-  Eigen::Isometry3d mount = Eigen::Isometry3d::Identity();
-  // In FRD a positive pitch raises the nose, so tilting the sensor down is a negative rotation about y.
-  mount.linear() = Eigen::AngleAxisd(-m.tilt_down, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  mount.translation() = m.t_body;
-  return body * mount;
+  return body * m.T_body_sensor();
 }
 
 FlsSceneBuilder::FlsSceneBuilder(const Scenario& sc, const DockGeometry& g) : sc_(sc) {
@@ -139,12 +129,12 @@ std::size_t FlsSceneBuilder::scatterer_count() const {
   return n;
 }
 
-void FlsSceneBuilder::build(const WorldPoses& w, const Mount& mount, FlsScene& out) const {
+void FlsSceneBuilder::build(const WorldPoses& w, const SensorMount& mount, FlsScene& out) const {
   out.scatterers.clear();
   out.planes.clear();
   const Eigen::Isometry3d world_to_sonar = sensor_to_world(w, mount).inverse();
   Eigen::Isometry3d comp = Eigen::Isometry3d::Identity();
-  comp.linear() = Eigen::AngleAxisd(w.component_yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  comp.linear() = yaw_rotation(w.component_yaw);
   comp.translation() = w.component_p;
   Eigen::Isometry3d plat = body_to_world(w.platform_p, w.platform_rpy);
   for (auto& o : objects_) {
@@ -174,19 +164,18 @@ void FlsSceneBuilder::build(const WorldPoses& w, const Mount& mount, FlsScene& o
   }
 }
 
-Eigen::Isometry3d camera_to_world(const WorldPoses& w, const Mount& m) {
-  // Optical axes in the sensor's FRD frame: x_opt = y (right), y_opt = z (down), z_opt = x (forward).
+Eigen::Isometry3d camera_to_world(const WorldPoses& w, const SensorMount& m) {
   Eigen::Isometry3d opt = Eigen::Isometry3d::Identity();
-  opt.linear() << 0, 0, 1, 1, 0, 0, 0, 1, 0;
+  opt.linear() = forward_from_optical();
   return sensor_to_world(w, m) * opt;
 }
 
-CameraScene build_camera_scene(const Scenario& sc, const DockGeometry& g, const WorldPoses& w, const Mount& m) {
+CameraScene build_camera_scene(const Scenario& sc, const DockGeometry& g, const WorldPoses& w, const SensorMount& m) {
   CameraScene s;
   const Eigen::Isometry3d cam = camera_to_world(w, m);
   const Eigen::Isometry3d world_to_cam = cam.inverse();
   Eigen::Isometry3d comp = Eigen::Isometry3d::Identity();
-  comp.linear() = Eigen::AngleAxisd(w.component_yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  comp.linear() = yaw_rotation(w.component_yaw);
   comp.translation() = w.component_p;
   s.T_cam_comp = world_to_cam * comp;
   s.up_cam = world_to_cam.linear() * Eigen::Vector3d(0, 0, -1);

@@ -1,5 +1,7 @@
 #include "dockline/sim/world.hpp"
 
+#include "dockline/base/frames.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -9,9 +11,6 @@ namespace {
 constexpr double kG = 9.81;
 constexpr double kRho = 1025;
 
-Eigen::Matrix3d rot_z(double yaw) {
-  return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-}
 double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 double clamp(double x, double lim) { return std::clamp(x, -lim, lim); }
 
@@ -30,7 +29,7 @@ double segment_distance(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1, co
 }
 }  // namespace
 
-Eigen::Vector3d VehicleState::v_ned() const { return rot_z(yaw) * v; }
+Eigen::Vector3d VehicleState::v_ned() const { return yaw_rotation(yaw) * v; }
 
 World::World(const Scenario& sc, const DockGeometry& geom, const VehicleParams& vp)
     : sc_(sc), geom_(geom), vp_(vp), rng_(sc.seed), beacon_hz_(sc.beacon_hz), beacon_moment_(sc.beacon_moment) {
@@ -109,7 +108,7 @@ Eigen::Vector4d World::pilot_force(const Setpoint& sp, double dt) {
     }
     Eigen::Vector3d vn = 0.5 * e + 0.15 * pilot_i_;
     if (vn.norm() > vmax) vn *= vmax / vn.norm();
-    v_des = rot_z(veh_.yaw + yaw_bias_).transpose() * vn;
+    v_des = yaw_rotation(veh_.yaw + yaw_bias_).transpose() * vn;
     r_des = clamp(0.8 * wrap(sp.value[3] - (veh_.yaw + yaw_bias_)), 0.5);
   }
   for (int i = 0; i < 3; ++i) v_des[i] = clamp(v_des[i], vmax);
@@ -132,8 +131,8 @@ void World::step_vehicle(double dt) {
   if (latched_) {
     // Held by the magnet: the latch plate sits on the magnet face.
     Eigen::Vector3d magnet = comp_p_ + Eigen::Vector3d(0, 0, geom_.magnet_z);
-    veh_.p = magnet - rot_z(veh_.yaw) * vp_.latch_plate;
-    veh_.v = rot_z(veh_.yaw).transpose() * comp_v_;
+    veh_.p = magnet - yaw_rotation(veh_.yaw) * vp_.latch_plate;
+    veh_.v = yaw_rotation(veh_.yaw).transpose() * comp_v_;
     veh_.r = 0;
     return;
   }
@@ -142,7 +141,7 @@ void World::step_vehicle(double dt) {
   for (int i = 0; i < 2; ++i)
     current_fluct_[i] += -current_fluct_[i] / tau * dt + sc_.turbulence * std::sqrt(2 * dt / tau) * n01_(rng_);
   Eigen::Vector3d cur(sc_.current_ne.x() + current_fluct_.x(), sc_.current_ne.y() + current_fluct_.y(), 0);
-  Eigen::Matrix3d R = rot_z(veh_.yaw);
+  Eigen::Matrix3d R = yaw_rotation(veh_.yaw);
   Eigen::Vector3d v_rel = veh_.v - R.transpose() * cur;
   Eigen::Vector4d f = sp_ ? pilot_force(*sp_, dt) : Eigen::Vector4d(0, 0, 0, 0);
   const double m[3] = {vp_.mass + vp_.added_mass_surge, vp_.mass + vp_.added_mass_sway, vp_.mass + vp_.added_mass_heave};
@@ -156,7 +155,7 @@ void World::step_vehicle(double dt) {
   v_rel += acc * dt;
   veh_.r += racc * dt;
   veh_.yaw = wrap(veh_.yaw + veh_.r * dt);
-  R = rot_z(veh_.yaw);
+  R = yaw_rotation(veh_.yaw);
   veh_.v = v_rel + R.transpose() * cur;
   veh_.p += R * veh_.v * dt;
   // The surface and the seabed bound the vehicle.
@@ -208,7 +207,7 @@ void World::step_dock(double dt) {
 }
 
 void World::check_contact() {
-  Eigen::Matrix3d R = rot_z(veh_.yaw);
+  Eigen::Matrix3d R = yaw_rotation(veh_.yaw);
   Eigen::Vector3d a = veh_.p - R * Eigen::Vector3d(vp_.length / 2, 0, 0);
   Eigen::Vector3d b = veh_.p + R * Eigen::Vector3d(vp_.length / 2, 0, 0);
   Eigen::Vector3d c = comp_p_ - Eigen::Vector3d(0, 0, geom_.enclosure_height / 2);
@@ -280,7 +279,7 @@ Eigen::Vector3d World::magnetometer() {
   // Earth field in NED (about 44 uT, eastern Mediterranean) plus the beacon dipole.
   Eigen::Vector3d B(2.6e-5, 0.25e-5, 3.5e-5);
   if (beacon_on_) {
-    Eigen::Matrix3d R = rot_z(veh_.yaw);
+    Eigen::Matrix3d R = yaw_rotation(veh_.yaw);
     Eigen::Vector3d sensor = veh_.p + R * Eigen::Vector3d(0.3, 0, -0.05);
     Eigen::Vector3d r = sensor - comp_p_;
     double d = std::max(r.norm(), 0.05);
@@ -288,7 +287,7 @@ Eigen::Vector3d World::magnetometer() {
     Eigen::Vector3d m(0, 0, beacon_moment_ * std::sin(2 * M_PI * beacon_hz_ * t_));
     B += 1e-7 * (3 * rh * m.dot(rh) - m) / (d * d * d);
   }
-  Eigen::Vector3d body = rot_z(veh_.yaw).transpose() * B + mag_bias_;
+  Eigen::Vector3d body = yaw_rotation(veh_.yaw).transpose() * B + mag_bias_;
   return body + Eigen::Vector3d(n01_(rng_), n01_(rng_), n01_(rng_)) * 5e-8;
 }
 

@@ -2,6 +2,7 @@
 // publishes every candidate with the tracked dock marked.
 #include <mutex>
 
+#include "dockline/base/frames.hpp"
 #include "dockline/core/component.hpp"
 #include "dockline/sonar_detector/fls_detector.hpp"
 #include "dockline/topics.hpp"
@@ -13,15 +14,15 @@ namespace m = topics::m;
 class SonarDetector : public dockline::Component {
  public:
   static ParamSchema schema() {
-    return ParamSchema()
-        .add_bool("mask", true, "mask constant-azimuth artifacts (Hough)")
+    ParamSchema s;
+    declare_vehicle_mounts(s);  // config/vehicle.yaml; motion compensation needs the sonar's place
+    return s.add_bool("mask", true, "mask constant-azimuth artifacts (Hough)")
         .add_bool("averaging", true, "two-frame motion-compensated averaging (eq. 3-4)")
         .add_int("median_kernel", 5, "px", "median blur kernel (odd; 1 = off)").range(1, 15)
         .add_double("max_range", 50.0, "m", "detection only up to this range").range(1, 200)
         .add_double("cluster_distance", 3.0, "m", "fragments closer than this are one object (platform diagonal)").range(0.1, 50)
         .add_double("dock_extent_min", 0.1, "m", "smallest extent of the dock seen by the sonar").range(0.01, 50)
-        .add_double("dock_extent_max", 3.0, "m", "largest extent of the dock (platform 1.4 x 2.6 m)").range(0.1, 50)
-        .add_doubles("mount_xy", std::vector<double>{0.9, 0.0}, "m", "sonar position on the vehicle [x, y]").read_only();
+        .add_double("dock_extent_max", 3.0, "m", "largest extent of the dock (platform 1.4 x 2.6 m)").range(0.1, 50);
   }
 
   explicit SonarDetector(Context& ctx) : ctx_(ctx), pub_(ctx.publisher(topics::kSonarDetections)) {
@@ -48,9 +49,8 @@ class SonarDetector : public dockline::Component {
     fp.cluster_distance = p.get<double>("cluster_distance");
     fp.dock.min_extent = p.get<double>("dock_extent_min");
     fp.dock.max_extent = p.get<double>("dock_extent_max");
-    auto xy = p.get<std::vector<double>>("mount_xy");
-    if (xy.size() != 2) throw Error("mount_xy needs 2 values [x, y]");
-    fp.mount = {xy[0], xy[1], 0.0};
+    const SensorMount sonar = vehicle_mounts(p).sonar;
+    fp.mount = {sonar.t_body.x(), sonar.t_body.y(), 0.0};  // the plane of the fan (eq. 4)
     det_ = std::make_unique<FlsDetector>(fp);  // throws naming a bad parameter
   }
 

@@ -1,11 +1,12 @@
-// sonar_driver::SonarDriver: publishes sonar/image at the ping rate from a backend.
+// sonar_driver::SonarDriver: publishes sonar/image at the ping rate from a backend,
+// chosen by name among those registered (sonar_backend.hpp).
 #include <cmath>
 #include <memory>
 
+#include "dockline/base/frames.hpp"
 #include "dockline/core/component.hpp"
+#include "dockline/sonar_driver/sonar_backend.hpp"
 #include "dockline/topics.hpp"
-#include "dockline/sim/truth.hpp"
-#include "sim_backend.hpp"
 
 namespace dockline::sonar_driver {
 
@@ -14,8 +15,9 @@ namespace m = topics::m;
 class SonarDriver : public Component {
  public:
   static ParamSchema schema() {
-    return ParamSchema()
-        .add_string("backend", "sim", "where pings come from").choices({"sim"}).read_only()
+    auto names = SonarBackends::names();
+    ParamSchema s;
+    s.add_string("backend", std::nullopt, "where pings come from (a registered backend)").choices(names).read_only()
         .add_int("beams", 512, "", "beams across the horizontal field of view").range(16, 2048).read_only()
         .add_int("bins", 500, "", "range bins from min_range to range").range(16, 4096).read_only()
         .add_double("range", 60.0, "m", "maximum range").range(1, 120).read_only()
@@ -23,11 +25,11 @@ class SonarDriver : public Component {
         .add_double("gain", 0.0, "dB", "receiver gain").range(-40, 40).read_only()
         .add_double("ping_rate", 10.0, "Hz", "pings per second (at most sound speed / (2 range))").range(0.1, 50)
         .add_double("frequency", 900e3, "Hz", "acoustic frequency (M900: 900 kHz)").range(1e3, 5e6).read_only()
-        .add_string("frame_id", "sonar", "frame of the images")
-        .add_string("scenario", "", "sim backend: the scenario file the simulator runs").read_only()
-        .add_doubles("mount_xyz", std::vector<double>{0.9, 0.0, 0.05}, "m", "sonar position in the body frame").read_only()
-        .add_double("mount_tilt_deg", 5.0, "deg", "downward tilt of the sonar").range(-45, 45).read_only()
-        .add_int("seed", 0, "", "sim backend noise seed (0: the scenario's)").range(0, 1e15).read_only();
+        .add_string("frame_id", "sonar", "frame of the images");
+    // Where the sonar sits on the vehicle (config/vehicle.yaml); simulated backends render from there.
+    declare_vehicle_mounts(s);
+    SonarBackends::declare_all(s);
+    return s;
   }
 
   explicit SonarDriver(Context& ctx) : ctx_(ctx), pub_(ctx.publisher(topics::kSonarImage)) {
@@ -39,24 +41,10 @@ class SonarDriver : public Component {
     s_.gain_db = p.get<double>("gain");
     s_.frequency = p.get<double>("frequency");
     if (s_.min_range >= s_.max_range) throw Error("min_range must be below range");
-    const auto backend = p.get<std::string>("backend");
-    if (backend == "sim") {
-      const auto file = p.get<std::string>("scenario");
-      if (file.empty()) throw Error("backend 'sim' needs the parameter 'scenario'");
-      auto sc = sim::load_scenario(file);
-      s_.sound_speed = sc.sound_speed;
-      auto xyz = p.get<std::vector<double>>("mount_xyz");
-      if (xyz.size() != 3) throw Error("mount_xyz needs 3 values [x, y, z]");
-      sim::Mount mount{{xyz[0], xyz[1], xyz[2]}, p.get<double>("mount_tilt_deg") * M_PI / 180.0};
-      auto seed = static_cast<uint64_t>(p.get<int64_t>("seed"));
-      auto sb = std::make_unique<SimBackend>(s_, sc, mount, seed ? seed : sim::sonar_seed(sc));
-      sim_ = sb.get();
-      backend_ = std::move(sb);
-      // The simulator's truth stands in for the sea: what the sonar would see.
-      ctx.subscribe(topics::kGroundTruth, [this](const MsgPtr<m::GroundTruth>& g) {
-        sim_->set_poses(sim::poses_from_truth(*g));
-      });
-    }
+    const auto name = p.get<std::string>("backend");
+    const SonarBackendInfo* info = SonarBackends::find(name);
+    if (!info) throw Error("backend '" + name + "' is not registered in this process");
+    backend_ = info->create(ctx, s_);
     check_rate(p.get<double>("ping_rate"));
     ctx.on_param_change([this](const std::string& name, const ParamValue& v) -> std::optional<std::string> {
       if (name == "ping_rate") {
@@ -88,8 +76,8 @@ class SonarDriver : public Component {
     msg->header.stamp_ns = ctx_.clock().now_ns();
     set_string(msg->header.frame_id, ctx_.params().get<std::string>("frame_id"));
     msg->ping_number = ping_;
-    msg->source = backend_->name() == "sim" ? dockline_msgs_msg_dds__SonarImage__SOURCE_SIM
-                                            : dockline_msgs_msg_dds__SonarImage__SOURCE_LIVE;
+    msg->source = backend_->live() ? dockline_msgs_msg_dds__SonarImage__SOURCE_LIVE
+                                   : dockline_msgs_msg_dds__SonarImage__SOURCE_SIM;
     msg->n_beams = static_cast<uint32_t>(ping_data_.image.cols);
     msg->n_bins = static_cast<uint32_t>(ping_data_.image.rows);
     seq_assign(msg->beam_azimuths, std::span<const float>(ping_data_.azimuths));
@@ -117,7 +105,6 @@ class SonarDriver : public Component {
   std::shared_ptr<Publisher<m::SonarImage>> pub_;
   SonarSettings s_;
   std::unique_ptr<SonarBackend> backend_;
-  SimBackend* sim_ = nullptr;
   std::shared_ptr<Timer> timer_;
   SonarPing ping_data_;
   uint64_t ping_ = 0;
@@ -126,4 +113,4 @@ class SonarDriver : public Component {
 }  // namespace dockline::sonar_driver
 
 DOCKLINE_REGISTER_COMPONENT(dockline::sonar_driver::SonarDriver, "sonar_driver::SonarDriver",
-                            "forward-looking sonar driver: publishes sonar/image (backends: sim)")
+                            "forward-looking sonar driver: publishes sonar/image from a registered backend")

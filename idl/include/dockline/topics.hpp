@@ -3,15 +3,11 @@
 // Components refer to these declarations, never to string literals.
 // Relative names are resolved in the component's namespace ("vehicle" ->
 // /vehicle/sonar/image -> DDS "rt/vehicle/sonar/image"); absolute names are global.
-#include "dockline/core/topic.hpp"
+// The runtime's own topics (clock, heartbeat, log, parameters) are core's
+// (core/runtime_topics.hpp, included here); this header declares the application's.
+#include "dockline/core/runtime_topics.hpp"
 #include "dockline/msgs.hpp"
 
-DOCKLINE_MSG(dockline_msgs_msg_dds__Clock_)
-DOCKLINE_MSG(dockline_msgs_msg_dds__Heartbeat_)
-DOCKLINE_MSG(dockline_msgs_msg_dds__LogRecord_)
-DOCKLINE_MSG(dockline_msgs_msg_dds__ParamRequest_)
-DOCKLINE_MSG(dockline_msgs_msg_dds__ParamReply_)
-DOCKLINE_MSG(dockline_msgs_msg_dds__ParameterEvent_)
 DOCKLINE_MSG(dockline_msgs_msg_dds__Blob_)
 DOCKLINE_MSG(dockline_msgs_msg_dds__SonarImage_)
 DOCKLINE_MSG(dockline_msgs_msg_dds__Image_)
@@ -41,12 +37,6 @@ DOCKLINE_MSG(dockline_msgs_msg_dds__WinchFeedback_)
 namespace dockline::topics {
 
 namespace m {
-using Clock = dockline_msgs_msg_dds__Clock_;
-using Heartbeat = dockline_msgs_msg_dds__Heartbeat_;
-using LogRecord = dockline_msgs_msg_dds__LogRecord_;
-using ParamRequest = dockline_msgs_msg_dds__ParamRequest_;
-using ParamReply = dockline_msgs_msg_dds__ParamReply_;
-using ParameterEvent = dockline_msgs_msg_dds__ParameterEvent_;
 using Blob = dockline_msgs_msg_dds__Blob_;
 using SonarImage = dockline_msgs_msg_dds__SonarImage_;
 using Image = dockline_msgs_msg_dds__Image_;
@@ -73,19 +63,6 @@ using GroundTruth = dockline_msgs_msg_dds__GroundTruth_;
 using WinchDrive = dockline_msgs_msg_dds__WinchDrive_;
 using WinchFeedback = dockline_msgs_msg_dds__WinchFeedback_;
 }  // namespace m
-
-// Runtime topics (global).
-inline constexpr Topic<m::Clock> kClock{"/clock", {QosProfile::SensorData, 1}};
-inline constexpr Topic<m::Heartbeat> kHeartbeat{"/dockline/heartbeat", {QosProfile::Latched, 1}};
-// Heartbeats carry no key, so every component's writer feeds one instance: a reader
-// keeps many samples, or the burst of latched heartbeats at start-up overwrites itself.
-inline constexpr QosSpec kHeartbeatReaderQos{QosProfile::Latched, 256};
-// Transient-local like ROS 2's /rosout: a reader that joins late still gets the recent
-// records, so the lines a process logs before discovery completes are not lost.
-inline constexpr Topic<m::LogRecord> kLog{"/dockline/log", {QosProfile::Latched, 200}};
-inline constexpr Topic<m::ParamRequest> kParamRequest{"/dockline/param/request", {QosProfile::Command, 100}};
-inline constexpr Topic<m::ParamReply> kParamReply{"/dockline/param/reply", {QosProfile::Command, 100}};
-inline constexpr Topic<m::ParameterEvent> kParameterEvents{"/parameter_events", {QosProfile::ReliableState, 100}};
 
 // Vehicle sensors (namespace: the vehicle, e.g. /vehicle/sonar/image).
 // Frames and pings are large and only the newest matter: bulk (reliable, keep last 2).

@@ -10,19 +10,17 @@
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
-#include "dockline/sim/dock_geometry.hpp"
+#include "dockline/base/camera_model.hpp"
+#include "dockline/base/dock_geometry.hpp"
 
 namespace dockline::camera_detector {
 
-struct Intrinsics {
-  cv::Matx33d K{1, 0, 0, 0, 1, 0, 0, 0, 1};
-  std::vector<double> dist;  // plumb_bob
-};
+// The camera model is base's (eq. 5-6 with plumb_bob distortion), for the image as
+// received (PinholeCamera::for_image applies the hardware ROI and binning).
+using Intrinsics = PinholeCamera;
 
 // eq. (6): direction of a pixel (distortion removed first).
-struct Direction {
-  double azimuth, elevation;  // [rad] atan((u-cx)/fx), atan((v-cy)/fy)
-};
+using Direction = CameraAngles;
 Direction pixel_direction(const Intrinsics& in, const cv::Point2d& px);
 
 struct LedParams {
@@ -79,6 +77,6 @@ struct DockPose {
 
 // The dock's pose from every detected marker of the layout at once (solvePnP on all
 // corners), not one marker at a time. Covariance from the reprojection residual.
-DockPose estimate_dock_pose(const std::vector<Marker>& markers, const sim::DockGeometry& layout, const Intrinsics& in);
+DockPose estimate_dock_pose(const std::vector<Marker>& markers, const DockGeometry& layout, const Intrinsics& in);
 
 }  // namespace dockline::camera_detector

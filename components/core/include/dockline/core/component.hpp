@@ -15,7 +15,7 @@
 #include "dockline/core/error.hpp"
 #include "dockline/core/executor.hpp"
 #include "dockline/core/names.hpp"
-#include "dockline/core/params.hpp"
+#include "dockline/base/params.hpp"
 #include "dockline/core/pubsub.hpp"
 #include "dockline/core/topic.hpp"
 

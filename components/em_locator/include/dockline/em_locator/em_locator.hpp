@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include "dockline/base/frames.hpp"
 #include "dockline/em_locator/dipole.hpp"
 #include "dockline/em_locator/lockin.hpp"
 
@@ -21,8 +22,7 @@ struct NavSample {
   double roll = 0, pitch = 0, yaw = 0;
 };
 
-// R_n_b = Rz(yaw) Ry(pitch) Rx(roll): body FRD -> NED.
-Eigen::Matrix3d body_to_ned_rotation(double roll, double pitch, double yaw);
+using dockline::body_to_ned_rotation;  // base/frames.hpp
 
 struct EmLocatorConfig {
   LockInConfig lockin;

@@ -3,16 +3,15 @@
 // (eq. 12-13 for any mount), ArUco. Shared by the fusion component and the evaluation.
 #include <optional>
 
+#include "dockline/base/frames.hpp"
+
 #include "dockline/fusion/dock_tracker.hpp"
 #include "dockline/fusion/fusion.hpp"
 
 namespace dockline::fusion {
 
 struct FixConfig {
-  Eigen::Vector3d sonar_t_b{0.9, 0.0, 0.05};   // [m] sonar in the body frame
-  double sonar_tilt = 5.0 * M_PI / 180;        // [rad] downward
-  Eigen::Vector3d camera_t_b{0.95, 0.0, 0.10};  // [m] camera in the body frame
-  double camera_tilt = 0.0;                     // [rad] downward
+  VehicleMounts mounts;                         // sonar and camera on the vehicle (config/vehicle.yaml)
   double dock_depth = 2.5;                      // [m] assumed for FLS-only fixes
   double depth_min = 0.5, depth_max = 6.0;      // [m] deployment limits (eq. 16)
   double roi_half_width = 0.6;                  // [m] w (eq. 14)

@@ -8,20 +8,15 @@
 
 #include <Eigen/Core>
 
+#include "dockline/base/camera_model.hpp"
+#include "dockline/base/frames.hpp"
+
 namespace dockline::fusion {
 
-// Pinhole intrinsics (eq. 5), pixels. Distortion is assumed removed upstream.
-struct Intrinsics {
-  double fx{1.0};
-  double fy{1.0};
-  double cx{0.0};
-  double cy{0.0};
-};
-
-struct CameraAngles {
-  double azimuth{0.0};    // theta_c, rad, positive towards +x_c (image right)
-  double elevation{0.0};  // phi_c, rad, positive towards +y_c (image down)
-};
+// The camera model is base's (eq. 5-6 with plumb_bob distortion): the same one the
+// camera detector and the simulator use. Pixels are those of the full calibrated image.
+using Intrinsics = PinholeCamera;
+using dockline::CameraAngles;
 
 // eq. (6): azimuth and elevation of the ray through pixel (u, v).
 CameraAngles angles_from_pixel(double u, double v, const Intrinsics& k);
@@ -29,7 +24,7 @@ CameraAngles angles_from_pixel(double u, double v, const Intrinsics& k);
 Eigen::Vector2d pixel_from_angles(const CameraAngles& a, const Intrinsics& k);
 // eq. (5). Requires p_c.z() > 0.
 Eigen::Vector2d project(const Eigen::Vector3d& p_c, const Intrinsics& k);
-// Ray through (u, v), scaled so that its z component is 1: [(u-cx)/fx, (v-cy)/fy, 1].
+// Ray through (u, v), distortion removed, scaled so that its z component is 1.
 Eigen::Vector3d ray_from_pixel(double u, double v, const Intrinsics& k);
 
 // FLS -> FLC transform, eq. (9): P_c = R_s_c * P_s + t_s_c, so t_s_c is the FLS origin

@@ -14,7 +14,7 @@
 #include <string_view>
 #include <vector>
 
-#include "dockline/core/error.hpp"
+#include "dockline/base/error.hpp"
 
 namespace dockline::recorder::mcap {
 

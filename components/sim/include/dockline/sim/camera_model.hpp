@@ -27,7 +27,8 @@
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
-#include "dockline/sim/dock_geometry.hpp"
+#include "dockline/base/camera_model.hpp"
+#include "dockline/base/dock_geometry.hpp"
 
 namespace dockline::sim {
 
@@ -42,6 +43,8 @@ struct CameraIntrinsics {
   // distortion_model (plumb_bob), distortion_coefficients {rows, cols, data}).
   // Throws std::runtime_error "file: key: what" on a missing or bad key.
   static CameraIntrinsics load(const std::string& path);
+  // The same calibration as the vehicle's camera model (base/camera_model.hpp).
+  PinholeCamera pinhole() const { return PinholeCamera::from_k(K.val, dist.data(), int(dist.size()), width, height); }
 };
 
 struct CameraEnv {

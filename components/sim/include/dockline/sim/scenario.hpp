@@ -8,7 +8,7 @@
 
 #include <Eigen/Core>
 
-#include "dockline/core/params.hpp"
+#include "dockline/base/params.hpp"
 
 namespace dockline::sim {
 

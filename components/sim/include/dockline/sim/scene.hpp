@@ -7,7 +7,8 @@
 #include <Eigen/Geometry>
 
 #include "dockline/sim/camera_model.hpp"
-#include "dockline/sim/dock_geometry.hpp"
+#include "dockline/base/dock_geometry.hpp"
+#include "dockline/base/frames.hpp"
 #include "dockline/sim/fls_model.hpp"
 #include "dockline/sim/scenario.hpp"
 
@@ -23,12 +24,6 @@ struct WorldPoses {
   Eigen::Vector3d platform_rpy = Eigen::Vector3d::Zero();  // [rad]
 };
 
-// Where a sensor sits on the vehicle: position in the body frame (x fwd, y right,
-// z down) and a downward tilt.
-struct Mount {
-  Eigen::Vector3d t_body{0.9, 0.0, 0.05};  // [m]
-  double tilt_down = 0.0;                  // [rad] pitch of the sensor below the body x axis
-};
 
 // The sonar model's settings for a scenario's sea (noise, stripes, spikes, DVL, sound
 // speed) on top of the sonar's own settings in `c`.
@@ -39,13 +34,13 @@ uint64_t sonar_seed(const Scenario& sc);
 uint64_t camera_seed(const Scenario& sc);
 
 Eigen::Isometry3d body_to_world(const Eigen::Vector3d& p, const Eigen::Vector3d& rpy);
-Eigen::Isometry3d sensor_to_world(const WorldPoses& w, const Mount& m);
+Eigen::Isometry3d sensor_to_world(const WorldPoses& w, const SensorMount& m);
 
 class FlsSceneBuilder {
  public:
   FlsSceneBuilder(const Scenario& sc, const DockGeometry& geom);
   // The scene seen from the sonar (frame x forward, y right, z down) at the poses `w`.
-  void build(const WorldPoses& w, const Mount& mount, FlsScene& out) const;
+  void build(const WorldPoses& w, const SensorMount& mount, FlsScene& out) const;
   std::size_t scatterer_count() const;
 
  private:
@@ -59,9 +54,9 @@ class FlsSceneBuilder {
 
 // The camera optical frame (x right, y down, z forward) of a forward-looking camera
 // mounted at `m`, in the world.
-Eigen::Isometry3d camera_to_world(const WorldPoses& w, const Mount& m);
+Eigen::Isometry3d camera_to_world(const WorldPoses& w, const SensorMount& m);
 // What the camera sees: the component's pose, the surface above, the floaters, and
 // the water and light of the scenario.
-CameraScene build_camera_scene(const Scenario& sc, const DockGeometry& g, const WorldPoses& w, const Mount& m);
+CameraScene build_camera_scene(const Scenario& sc, const DockGeometry& g, const WorldPoses& w, const SensorMount& m);
 
 }  // namespace dockline::sim

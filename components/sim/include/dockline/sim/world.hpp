@@ -9,7 +9,7 @@
 
 #include <Eigen/Core>
 
-#include "dockline/sim/dock_geometry.hpp"
+#include "dockline/base/dock_geometry.hpp"
 #include "dockline/sim/scenario.hpp"
 
 namespace dockline::sim {

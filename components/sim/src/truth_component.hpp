@@ -1,5 +1,5 @@
 #pragma once
-// Glue for the simulated sensors: the poses of a ground-truth sample.
+// Glue for the simulated sensors (their *_component.cpp): the poses of a ground-truth sample.
 #include "dockline/sim/scene.hpp"
 #include "dockline/topics.hpp"
 

@@ -1,6 +1,6 @@
 #pragma once
 // Physical layout of the deployable docking station (paper §2.1, Table 1, Fig. 3-4),
-// shared by the simulator's world, its sensor models and the detectors.
+// a description of the real dock, used by the vehicle's detectors and the simulator alike.
 //
 // Docking-component frame "comp": origin at the centre of the enclosure, z down
 // (along the lifting cable, away from the surface), x towards marker 0, y = z × x.
@@ -13,7 +13,7 @@
 
 #include <Eigen/Geometry>
 
-namespace dockline::sim {
+namespace dockline {
 
 struct DockGeometry {
   // Docking component (acrylic enclosure, 6 in diameter).
@@ -60,4 +60,4 @@ struct DockGeometry {
   }
 };
 
-}  // namespace dockline::sim
+}  // namespace dockline

@@ -1,8 +1,9 @@
 #pragma once
-// WinchHardware on the simulator's plant in the same process (sim::World): for the
-// evaluation (`dockline eval winch`) and the unit tests. The same plant, feedback and
-// pressure sampling as the sim::World component gives over DDS, without the transport.
-// Header-only: users link dockline_sim themselves (the controller library stays free of it).
+// The simulator's dock-hardware adapter: winch_controller::WinchHardware on the
+// simulator's plant in the same process (sim::World), for the evaluation
+// (`dockline eval winch`) and the unit tests. The same plant, feedback and pressure
+// sampling as the sim::World component gives over DDS, without the transport. It lives
+// with the simulator: the dock's controller never includes or links anything of it.
 #include <cmath>
 #include <string>
 #include <vector>
@@ -10,12 +11,12 @@
 #include "dockline/sim/world.hpp"
 #include "dockline/winch_controller/winch_controller.hpp"
 
-namespace dockline::winch_controller {
+namespace dockline::sim {
 
-class WorldHardware : public WinchHardware {
+class WinchWorldHardware : public winch_controller::WinchHardware {
  public:
   // pressure_rate: the component pressure sensor's rate [Hz] (10 Hz in SIL).
-  explicit WorldHardware(sim::World& w, double pressure_rate = 10.0) : w_(w), pressure_period_(1.0 / pressure_rate) {}
+  explicit WinchWorldHardware(World& w, double pressure_rate = 10.0) : w_(w), pressure_period_(1.0 / pressure_rate) {}
 
   // The dock's discrete inputs (the sim component's runtime parameters in SIL).
   bool kill_switch = false;
@@ -24,9 +25,9 @@ class WorldHardware : public WinchHardware {
   bool pressure_dropout = false;  // the component's pressure sensor stops answering
   bool feedback_dropout = false;  // the drum's feedback link stops (the last reading stays)
 
-  std::optional<Feedback> feedback() override {
+  std::optional<winch_controller::Feedback> feedback() override {
     if (feedback_dropout) return last_feedback_;
-    Feedback& f = last_feedback_.emplace();
+    auto& f = last_feedback_.emplace();
     f.stamp = w_.time();
     f.payout = w_.payout();
     f.line_speed = w_.winch_line_speed();
@@ -47,16 +48,16 @@ class WorldHardware : public WinchHardware {
     return f;
   }
 
-  std::optional<DepthSample> depth() override {
+  std::optional<winch_controller::DepthSample> depth() override {
     // Sampled at the sensor's rate on simulated time, with the sensor's noise.
     if (!pressure_dropout && w_.time() + 1e-9 >= next_sample_) {
-      last_ = DepthSample{w_.time(), w_.component_pressure_depth()};
+      last_ = winch_controller::DepthSample{w_.time(), w_.component_pressure_depth()};
       next_sample_ = w_.time() + pressure_period_;
     }
     return last_;
   }
 
-  void drive(const Drive& d) override {
+  void drive(const winch_controller::Drive& d) override {
     last_drive = d;
     w_.set_winch_brake(d.brake);
     w_.set_winch_speed(d.brake ? 0.0 : d.line_speed);
@@ -64,14 +65,14 @@ class WorldHardware : public WinchHardware {
     w_.set_beacon(d.beacon_on);
   }
 
-  Drive last_drive;
+  winch_controller::Drive last_drive;
 
  private:
-  sim::World& w_;
+  World& w_;
   double pressure_period_;
   double next_sample_ = 0;
-  std::optional<DepthSample> last_;
-  std::optional<Feedback> last_feedback_;
+  std::optional<winch_controller::DepthSample> last_;
+  std::optional<winch_controller::Feedback> last_feedback_;
 };
 
-}  // namespace dockline::winch_controller
+}  // namespace dockline::sim

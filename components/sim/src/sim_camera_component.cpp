@@ -1,4 +1,4 @@
-// sim_camera::SimCamera: a GigE Vision camera on the loopback interface, built with
+// sim::SimCamera: a GigE Vision camera on the loopback interface, built with
 // libaravis's fake-camera classes, serving frames the camera model renders from the
 // simulator's world. The real camera driver reads it unchanged over GigE Vision.
 #include <arv.h>
@@ -12,17 +12,19 @@
 #include "dockline/core/component.hpp"
 #include "dockline/sim/camera_model.hpp"
 #include "dockline/sim/scene.hpp"
-#include "dockline/sim/truth.hpp"
 #include "dockline/topics.hpp"
+#include "truth_component.hpp"
 
-namespace dockline::sim_camera {
+namespace dockline::sim {
 
 namespace m = topics::m;
 
 class SimCamera : public Component {
  public:
   static ParamSchema schema() {
-    return ParamSchema()
+    ParamSchema s;
+    declare_vehicle_mounts(s);  // config/vehicle.yaml: renders from where the camera sits
+    return s
         .add_string("scenario", std::nullopt, "the scenario file the simulator runs").read_only()
         .add_string("calibration_file", std::nullopt, "OpenCV calibration YAML (config/calibration/manta_g917.yaml)")
         .read_only()
@@ -31,9 +33,6 @@ class SimCamera : public Component {
         .read_only()
         .add_string("serial", "DL-SIM-FLC", "serial number the camera reports (at most 15 characters)").read_only()
         .add_double("render_rate", 4.0, "Hz", "frames rendered per simulated second").range(0.1, 60)
-        .add_doubles("mount_xyz", std::vector<double>{0.95, 0.0, 0.10}, "m", "camera position in the body frame")
-        .read_only()
-        .add_double("mount_tilt_deg", 0.0, "deg", "downward tilt of the camera").range(-60, 60).read_only()
         .add_double("led_intensity", 1.0, "-", "guiding LEDs and marker backlight").range(0, 5)
         .add_int("seed", 0, "", "noise seed (0: the scenario's)").range(0, 1e15).read_only();
   }
@@ -43,9 +42,7 @@ class SimCamera : public Component {
         sc_(sim::load_scenario(ctx.params().get<std::string>("scenario"))),
         in_(sim::CameraIntrinsics::load(ctx.params().get<std::string>("calibration_file"))),
         model_(in_, geom_, seed(ctx)) {
-    auto xyz = ctx.params().get<std::vector<double>>("mount_xyz");
-    if (xyz.size() != 3) throw Error("mount_xyz needs 3 values [x, y, z]");
-    mount_ = {{xyz[0], xyz[1], xyz[2]}, ctx.params().get<double>("mount_tilt_deg") * M_PI / 180.0};
+    mount_ = vehicle_mounts(ctx.params()).camera;
     frame_ = cv::Mat(in_.height, in_.width, CV_8UC1, cv::Scalar(0));
     if (ctx.params().get<std::string>("serial").size() > 15)
       throw Error("serial '" + ctx.params().get<std::string>("serial") + "' is longer than GigE Vision's 15 characters");
@@ -134,10 +131,10 @@ class SimCamera : public Component {
 
   Context& ctx_;
   sim::Scenario sc_;
-  sim::DockGeometry geom_;
+  DockGeometry geom_;
   sim::CameraIntrinsics in_;
   sim::CameraModel model_;
-  sim::Mount mount_;
+  SensorMount mount_;
   ArvGvFakeCamera* gv_ = nullptr;
   std::mutex pose_m_, frame_m_;
   std::shared_ptr<const m::GroundTruth> truth_;
@@ -146,7 +143,7 @@ class SimCamera : public Component {
   std::shared_ptr<Timer> timer_;
 };
 
-}  // namespace dockline::sim_camera
+}  // namespace dockline::sim
 
-DOCKLINE_REGISTER_COMPONENT(dockline::sim_camera::SimCamera, "sim_camera::SimCamera",
+DOCKLINE_REGISTER_COMPONENT(dockline::sim::SimCamera, "sim::SimCamera",
                             "simulated GigE Vision camera on loopback serving rendered frames of the SIL world")

@@ -1,10 +1,10 @@
-#include "dockline/core/params.hpp"
+#include "dockline/base/params.hpp"
 
 #include <charconv>
 #include <cmath>
 #include <sstream>
 
-#include "dockline/core/error.hpp"
+#include "dockline/base/error.hpp"
 
 namespace dockline {
 
