@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "dockline/core/error.hpp"
+#include "dockline/core/log.hpp"
 #include "dockline/core/runtime.hpp"
 
 namespace dockline {
@@ -53,6 +54,26 @@ std::shared_ptr<Timer> Executor::add_timer(double period_s, std::function<void()
 
 void Executor::wake() { dds_set_guardcondition(wake_, true); }
 
+void Executor::on_exception(ExceptionHandler h) {
+  std::lock_guard lk(exc_m_);
+  on_exception_ = std::move(h);
+}
+
+void Executor::report_exception(const std::string& what) {
+  ++exceptions_;
+  ExceptionHandler h;
+  {
+    std::lock_guard lk(exc_m_);
+    h = on_exception_;
+  }
+  try {
+    if (h) h(what);
+    else get_logger(name_)->error("{}", what);
+  } catch (...) {
+    // The handler reports; if even that fails, the count above still tells.
+  }
+}
+
 int64_t Executor::fire_timers() {
   std::vector<std::shared_ptr<Timer>> due;
   int64_t wait = kMaxWaitNs;
@@ -75,7 +96,13 @@ int64_t Executor::fire_timers() {
   for (auto& t : due) {
     if (t->cancelled()) continue;
     int64_t t0 = Clock::steady_ns();
-    t->cb_();
+    try {
+      t->cb_();
+    } catch (const std::exception& e) {
+      report_exception(std::string("timer threw: ") + e.what());
+    } catch (...) {
+      report_exception("timer threw an exception that is not a std::exception");
+    }
     add_stats(static_cast<double>(Clock::steady_ns() - t0) * 1e-9);
   }
   return due.empty() ? wait : 0;
@@ -93,7 +120,14 @@ void Executor::spin_once(double timeout_s) {
       woke = true;
       continue;
     }
-    reinterpret_cast<Waitable*>(xs[i])->execute();
+    // Subscriptions catch per sample (naming their topic); this guards everything else.
+    try {
+      reinterpret_cast<Waitable*>(xs[i])->execute();
+    } catch (const std::exception& e) {
+      report_exception(std::string("callback threw: ") + e.what());
+    } catch (...) {
+      report_exception("callback threw an exception that is not a std::exception");
+    }
   }
   if (woke) {
     bool b;

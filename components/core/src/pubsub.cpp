@@ -176,7 +176,14 @@ void SubscriptionBase::deliver_local(const std::shared_ptr<const void>& sample) 
 void SubscriptionBase::run(const std::shared_ptr<const void>& sample) {
   counters_->count++;
   int64_t t0 = Clock::steady_ns();
-  invoke(sample);
+  // Caught here, not only in the executor, so the samples queued after this one still run.
+  try {
+    invoke(sample);
+  } catch (const std::exception& e) {
+    exec_.report_exception("callback on " + name_ + " threw: " + e.what());
+  } catch (...) {
+    exec_.report_exception("callback on " + name_ + " threw an exception that is not a std::exception");
+  }
   exec_.add_stats(static_cast<double>(Clock::steady_ns() - t0) * 1e-9);
 }
 

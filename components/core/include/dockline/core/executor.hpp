@@ -77,6 +77,15 @@ class Executor {
     stats_.add(s);
   }
 
+  // Component code that throws never ends the process: every timer callback and every
+  // Waitable::execute runs guarded; what it threw is counted and handed to this handler
+  // (the component's Context puts it in ERROR). Without a handler it is logged.
+  using ExceptionHandler = std::function<void(const std::string& what)>;
+  void on_exception(ExceptionHandler h);
+  // Counts one exception and reports it; subscriptions call it per sample, naming the topic.
+  void report_exception(const std::string& what);
+  uint64_t exceptions() const { return exceptions_; }
+
  private:
   int64_t fire_timers();   // returns ns until the next wall deadline (or a cap)
   std::string name_;
@@ -91,6 +100,9 @@ class Executor {
   int clock_listener_ = 0;
   mutable std::mutex stats_m_;
   CallbackStats stats_;
+  std::mutex exc_m_;
+  ExceptionHandler on_exception_;
+  std::atomic<uint64_t> exceptions_{0};
 };
 
 }  // namespace dockline
