@@ -40,6 +40,10 @@ int host_components(const std::string& name, std::optional<int> domain, bool sim
   auto log = get_logger(name);
   Registry::get().load_plugins();
   std::vector<std::unique_ptr<ComponentHost>> hosts;
+  // An unknown type or invalid parameters (which `dockline launch` rejects before starting
+  // anything) stop the start. A constructor that throws leaves that component in ERROR
+  // while the others run; with none left to run the process ends (and its launch's respawn
+  // policy decides).
   try {
     for (auto& c : comps) hosts.push_back(std::make_unique<ComponentHost>(c));
   } catch (const std::exception& e) {
@@ -48,8 +52,21 @@ int host_components(const std::string& name, std::optional<int> domain, bool sim
     disable_dds_logging();
     return 3;
   }
+  std::string failed;
+  std::size_t running = 0;
+  for (auto& h : hosts) {
+    if (h->failed()) failed += (failed.empty() ? "" : ", ") + h->context().fqn();
+    else ++running;
+  }
+  if (running == 0 && !failed.empty()) {
+    log->critical("nothing to run: {} failed to configure", failed);
+    hosts.clear();
+    disable_dds_logging();
+    return 3;
+  }
   for (auto& h : hosts) h->start();
-  log->info("{} component(s) running", hosts.size());
+  if (failed.empty()) log->info("{} component(s) running", hosts.size());
+  else log->error("{} of {} component(s) running; failed to configure (ERROR): {}", running, hosts.size(), failed);
   int sig = 0;
   sigwait(&stop, &sig);
   log->info("stopping ({})", strsignal(sig));
@@ -57,7 +74,7 @@ int host_components(const std::string& name, std::optional<int> domain, bool sim
   for (auto it = hosts.rbegin(); it != hosts.rend(); ++it) (*it)->stop();
   hosts.clear();
   disable_dds_logging();
-  return 0;
+  return failed.empty() ? 0 : 3;
 }
 
 std::map<std::string, std::string> launch_args(std::vector<std::string>& rest) {

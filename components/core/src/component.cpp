@@ -60,6 +60,9 @@ Context::Context(const ComponentConfig& cfg, const ParamSchema& schema)
   in_->requests = std::make_unique<Subscription<topics::m::ParamRequest>>(
       topics::kParamRequest.name, topics::kParamRequest.qos, *exec_,
       [this](const MsgPtr<topics::m::ParamRequest>& r) { handle_param_request(r.get()); });
+  // A callback or timer that threw: this component is in ERROR, the process and its other
+  // components go on.
+  exec_->on_exception([this](const std::string& what) { change_state(NodeState::Error, what, true); });
   // Health goes out on the wall clock: it says the process is alive, whatever the sim does.
   in_->heartbeat_timer = exec_->add_timer(1.0, [this] { publish_heartbeat(); }, true);
   publish_heartbeat();
@@ -87,9 +90,22 @@ void Context::track(const std::string& topic, std::shared_ptr<EndpointCounters> 
   (pub ? pub_counters_ : sub_counters_).emplace_back(topic, std::move(c));
 }
 
-void Context::set_state(NodeState s, const std::string& reason) {
+void Context::set_state(NodeState s, const std::string& reason) { change_state(s, reason, false); }
+
+void Context::change_state(NodeState s, const std::string& reason, bool from_exception) {
   {
     std::lock_guard lk(in_->hb_m);
+    if (from_exception && exception_error_) {
+      // Already in ERROR from an exception: counted, and the latest text goes out with the
+      // next heartbeat, without a log line per sample.
+      reason_ = reason;
+      return;
+    }
+    if (from_exception) {
+      before_exception_ = state_;
+      before_exception_reason_ = reason_;
+    }
+    exception_error_ = from_exception;
     if (state_ == s && reason_ == reason) return;
     state_ = s;
     reason_ = reason;
@@ -97,6 +113,11 @@ void Context::set_state(NodeState s, const std::string& reason) {
   if (s == NodeState::Error) logger_->error("state error: {}", reason);
   else logger_->info("state {}{}{}", node_state_name(s), reason.empty() ? "" : ": ", reason);
   publish_heartbeat();
+}
+
+void Context::configuration_failed(const std::string& reason) {
+  failed_ = reason;
+  set_state(NodeState::Error, reason);
 }
 
 void Context::publish_heartbeat() {
@@ -115,6 +136,7 @@ void Context::publish_heartbeat() {
   }
   const auto st = exec_->stats();
   m->callbacks = st.callbacks;
+  m->exceptions = exec_->exceptions();
   m->callback_time_mean_s = st.callbacks ? st.total_s / static_cast<double>(st.callbacks) : 0.0;
   m->callback_time_max_s = st.max_s;
   m->dropped = dropped_extra_;
@@ -154,8 +176,22 @@ void Context::handle_param_request(const void* p) {
       break;
     case dockline_msgs_msg_dds__ParamRequest__OP_SET: {
       ParamValue old;
-      if (auto e = params_->set(name, std::string(get_string(r->value)), &old)) {
+      if (!failed_.empty()) {
+        error = "component " + fqn_ + " is not running (" + failed_ + ")";
+      } else if (auto e = params_->set(name, std::string(get_string(r->value)), &old)) {
         error = *e;
+      } else if (changed_) {
+        // The hook rebuilds from the stored value; if it throws, the change is refused.
+        try {
+          changed_(name);
+        } catch (const std::exception& x) {
+          error = name + ": refused by " + fqn_ + ": " + x.what();
+        } catch (...) {
+          error = name + ": refused by " + fqn_ + ": its on_param_changed hook threw";
+        }
+        if (!error.empty()) params_->restore(name, old);
+      }
+      if (!error.empty()) {
         logger_->warn("parameter change from {} refused: {}", get_string(r->client), error);
       } else {
         out.push_back(params_->schema().find(name));
@@ -170,7 +206,13 @@ void Context::handle_param_request(const void* p) {
         logger_->info("parameter {} = {} (was {}, set by {})", name, to_yaml_text(params_->value(name)),
                       to_yaml_text(old), get_string(r->client));
         in_->events->publish(std::move(ev));
-        if (changed_) changed_(name);
+        // An accepted change is the way out of an ERROR that an exception caused.
+        std::optional<std::pair<NodeState, std::string>> back;
+        {
+          std::lock_guard lk(in_->hb_m);
+          if (exception_error_) back = {before_exception_, before_exception_reason_};
+        }
+        if (back) change_state(back->first, back->second, false);
       }
       break;
     }
@@ -285,11 +327,20 @@ ComponentHost::ComponentHost(const ComponentConfig& cfg) {
     throw Error("unknown component type '" + cfg.type + "' (known: " + (known.empty() ? "none" : known) + ")");
   }
   ctx_ = std::make_unique<Context>(cfg, info->schema());
+  std::string why;
   try {
     comp_ = info->create(*ctx_);
   } catch (const std::exception& e) {
-    throw Error(ctx_->fqn() + ": configuration failed: " + e.what());
+    why = e.what();
+  } catch (...) {
+    why = "its constructor threw an exception that is not a std::exception";
   }
+  if (comp_) return;
+  // What the constructor registered (subscriptions, timers, hooks) points into an object that
+  // no longer exists: a fresh Context without them reports the failure.
+  ctx_.reset();
+  ctx_ = std::make_unique<Context>(cfg, info->schema());
+  ctx_->configuration_failed("configuration failed: " + why);
 }
 
 ComponentHost::~ComponentHost() {
@@ -299,7 +350,8 @@ ComponentHost::~ComponentHost() {
 }
 
 void ComponentHost::start() {
-  if (!ctx_->activation_deferred() && ctx_->state() == NodeState::Configuring) ctx_->set_state(NodeState::Active);
+  if (!failed() && !ctx_->activation_deferred() && ctx_->state() == NodeState::Configuring)
+    ctx_->set_state(NodeState::Active);
   ctx_->executor().start_thread();
 }
 

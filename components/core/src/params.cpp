@@ -428,12 +428,28 @@ std::optional<std::string> Params::set(const std::string& name, const std::strin
     std::lock_guard lk(m_);
     val = validator_;
   }
-  if (val)
-    if (auto e = val(name, *v)) return name + ": refused by " + node_ + ": " + *e;
+  if (val) {
+    std::optional<std::string> e;
+    try {
+      e = val(name, *v);
+    } catch (const std::exception& x) {
+      e = x.what();
+    } catch (...) {
+      e = "the validator threw an exception that is not a std::exception";
+    }
+    if (e) return name + ": refused by " + node_ + ": " + *e;
+  }
   std::lock_guard lk(m_);
   if (old) *old = values_[name];
   values_[name] = *v;
   return std::nullopt;
+}
+
+void Params::restore(const std::string& name, const ParamValue& old_value) {
+  std::lock_guard lk(m_);
+  auto it = values_.find(name);
+  if (it == values_.end()) throw_missing(name);
+  it->second = old_value;
 }
 
 }  // namespace dockline

@@ -93,13 +93,18 @@ class Context {
   std::shared_ptr<Timer> timer(double period_s, std::function<void()> cb) {
     return exec_->add_timer(period_s, std::move(cb));
   }
-  // Called before a runtime parameter change is applied; return an error text to refuse it.
+  // Called before a runtime parameter change is applied; return an error text (or throw) to refuse it.
   void on_param_change(Params::Validator v) { params_->set_validator(std::move(v)); }
-  // Runs after an accepted runtime change has been stored.
+  // Runs after a runtime change has been stored. If it throws, the change is refused: the old
+  // value is put back and the client gets the exception's text. So a hook that throws must
+  // leave the component as it was (build the new thing, then swap it in).
   void on_param_changed(std::function<void(const std::string& name)> fn) { changed_ = std::move(fn); }
 
   NodeState state() const { return state_; }
+  // A callback or timer that throws puts the component in ERROR with what it threw; it stays
+  // there until it sets another state itself or a later runtime parameter change is accepted.
   void set_state(NodeState s, const std::string& reason = "");
+  uint64_t exceptions() const { return exec_->exceptions(); }
   // Keeps the component CONFIGURING after construction (it calls set_state(Active) itself).
   void defer_activation() { defer_activation_ = true; }
   bool activation_deferred() const { return defer_activation_; }
@@ -107,8 +112,12 @@ class Context {
   void publish_heartbeat();
 
  private:
+  friend class ComponentHost;
   void track(const std::string& topic, std::shared_ptr<EndpointCounters> c, bool pub);
   void handle_param_request(const void* req);
+  void change_state(NodeState s, const std::string& reason, bool from_exception);
+  // The component's constructor threw: ERROR with `reason`, parameter changes refused.
+  void configuration_failed(const std::string& reason);
 
   ComponentConfig cfg_;
   std::string fqn_;
@@ -121,6 +130,10 @@ class Context {
   std::function<void(const std::string&)> changed_;
   std::atomic<NodeState> state_{NodeState::Configuring};
   std::string reason_;
+  bool exception_error_ = false;                 // ERROR came from a caught exception
+  NodeState before_exception_ = NodeState::Active;  // what an accepted parameter change restores
+  std::string before_exception_reason_;
+  std::string failed_;                           // why construction failed ("" = it did not)
   bool defer_activation_ = false;
   std::atomic<uint64_t> dropped_extra_{0};
   struct Internals;  // heartbeat, parameter service, timers
@@ -156,14 +169,17 @@ class Registry {
 };
 
 // Runs one component: builds its Context, constructs it, spins its executor.
+// A constructor that throws does not throw out of here: the host keeps a bare Context
+// (heartbeat in ERROR "configuration failed: ...", parameters readable, not settable).
 class ComponentHost {
  public:
   explicit ComponentHost(const ComponentConfig& cfg);  // throws Error on unknown type or bad params
   ~ComponentHost();
-  void start();       // executor thread on; state ACTIVE unless deferred
+  void start();       // executor thread on; state ACTIVE unless deferred or failed
   void stop();        // executor off; state FINISHED published
+  bool failed() const { return !comp_; }  // the component's constructor threw
   Context& context() { return *ctx_; }
-  Component& component() { return *comp_; }
+  Component& component() { return *comp_; }  // only when !failed()
 
  private:
   std::unique_ptr<Context> ctx_;

@@ -110,10 +110,13 @@ class Params {
   ParamValue value(const std::string& name) const;
   const ParamSchema& schema() const { return schema_; }
   // Sets at run time: checks type, range, read-only, then the validator. Returns
-  // an error text, or nullopt on success (and stores the value).
+  // an error text, or nullopt on success (and stores the value). A validator that
+  // throws refuses the change with the exception's text.
   using Validator = std::function<std::optional<std::string>(const std::string& name, const ParamValue& v)>;
   std::optional<std::string> set(const std::string& name, const std::string& yaml_text, ParamValue* old_value);
   void set_validator(Validator v);
+  // Puts back the value a set() replaced (the component's on_param_changed hook refused it).
+  void restore(const std::string& name, const ParamValue& old_value);
 
  private:
   [[noreturn]] void throw_missing(const std::string& name) const;
