@@ -101,3 +101,8 @@ dockline_test(int_plot integration/test_plot.cpp)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)  # the test decodes the PNGs
 target_include_directories(int_plot SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(int_plot PRIVATE dockline_recorder opencv_core opencv_imgproc opencv_imgcodecs)
+# --- exceptions from component code ---
+dockline_test(int_exceptions integration/test_exceptions.cpp)
+if(TARGET sonar_detector)  # the CLI test runs the product's sonar detector
+  add_dependencies(int_exceptions sonar_detector)
+endif()

@@ -1,5 +1,6 @@
 // Example components used by the runtime's tests (not part of the product).
 #include <atomic>
+#include <stdexcept>
 
 #include "dockline/core/component.hpp"
 #include "dockline/topics.hpp"
@@ -76,8 +77,43 @@ class Broken : public Component {
   explicit Broken(Context&) { throw Error("hardware not found"); }
 };
 
+// Throws from its own code on purpose: for the runtime's exception guards. It hears
+// `chatter` and ticks a timer; `throw_in` says which of them throws.
+class Thrower : public Component {
+ public:
+  static ParamSchema schema() {
+    return ParamSchema()
+        .add_string("throw_in", "none", "what throws: callback (each chatter sample), timer (each tick) or none")
+        .choices({"callback", "timer", "none"})
+        .add_int("kernel", 3, "px", "odd; 15 makes the validator throw, an even value the on_param_changed hook")
+        .range(1, 15);
+  }
+  explicit Thrower(Context& ctx) : ctx_(ctx) {
+    ctx.on_param_change([](const std::string& name, const ParamValue& v) -> std::optional<std::string> {
+      if (name == "kernel" && std::get<int64_t>(v) == 15) throw std::runtime_error("validator exploded on 15");
+      return std::nullopt;
+    });
+    ctx.on_param_changed([this](const std::string& name) {
+      if (name != "kernel") return;
+      auto k = ctx_.params().get<int64_t>("kernel");
+      if (k % 2 == 0) throw Error("kernel must be odd (got " + std::to_string(k) + ")");
+    });
+    ctx.subscribe(kChatter, [this](const MsgPtr<Blob>&) {
+      if (ctx_.params().get<std::string>("throw_in") == "callback") throw Error("sample rejected on purpose");
+    });
+    timer_ = ctx.timer(0.05, [this] {
+      if (ctx_.params().get<std::string>("throw_in") == "timer") throw std::runtime_error("tick failed on purpose");
+    });
+  }
+
+ private:
+  Context& ctx_;
+  std::shared_ptr<Timer> timer_;
+};
+
 }  // namespace dockline::test
 
 DOCKLINE_REGISTER_COMPONENT(dockline::test::Talker, "test::Talker", "publishes Blob samples on chatter")
 DOCKLINE_REGISTER_COMPONENT(dockline::test::Listener, "test::Listener", "forwards chatter to heard")
 DOCKLINE_REGISTER_COMPONENT(dockline::test::Broken, "test::Broken", "always fails to configure")
+DOCKLINE_REGISTER_COMPONENT(dockline::test::Thrower, "test::Thrower", "throws from a callback, timer or parameter hook")
