@@ -26,6 +26,14 @@ TEST_CASE("topic names mangle like rmw_cyclonedds", "[names]") {
   CHECK(from_dds_topic("DCPSParticipant") == "DCPSParticipant");
 }
 
+TEST_CASE("a topic typed in DDS or ROS style gives its ROS name", "[names]") {
+  CHECK(ros_topic_name("rt/vehicle/sonar/image") == "/vehicle/sonar/image");
+  CHECK(ros_topic_name("/vehicle/sonar/image") == "/vehicle/sonar/image");
+  CHECK(ros_topic_name("vehicle/sonar/image") == "/vehicle/sonar/image");
+  CHECK(ros_topic_name("/clock") == "/clock");
+  CHECK(to_dds_topic(ros_topic_name("rt/clock")) == "rt/clock");
+}
+
 TEST_CASE("type names mangle like rmw_cyclonedds", "[names]") {
   CHECK(to_dds_type("dockline_msgs/msg/SonarImage") == "dockline_msgs::msg::dds_::SonarImage_");
   CHECK(from_dds_type("dockline_msgs::msg::dds_::SonarImage_") == "dockline_msgs/msg/SonarImage");

@@ -102,8 +102,7 @@ int cmd_snapshot(Args a) {
   int width = static_cast<int>(a.number("--width", 0, 0, 8000));
   a.no_more_options();
   if (!file || a.rest().size() != 1) throw Error("usage: dockline snapshot TOPIC -o FILE.png [--width PX] [--wait S]");
-  std::string topic = a.rest()[0];
-  if (!topic.starts_with("/")) topic = "/" + topic;
+  const std::string topic = ros_topic_name(a.rest()[0]);
   init_runtime("snapshot");
   Graph g;
   auto w = g.wait_for_writer(topic, wait);

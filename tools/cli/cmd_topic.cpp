@@ -41,11 +41,6 @@ std::string where(const EndpointInfo& e) {
   return e.participant.host + "/" + e.participant.process + "[" + std::to_string(e.participant.pid) + "]";
 }
 
-std::string ros_topic_arg(const std::string& t) {
-  if (t.starts_with("rt/")) return from_dds_topic(t);
-  return t.starts_with("/") ? t : "/" + t;
-}
-
 // Finds a writer of the topic and, when dockline is compiled with its type (and
 // `discovered` is not asked for), that type's reflection; errors if there is no writer.
 std::pair<EndpointInfo, const reflect::TypeInfo*> resolve_topic(Graph& g, const std::string& topic, double wait,
@@ -132,7 +127,7 @@ int cmd_topic(Args a) {
   if (sub == "info") {
     a.no_more_options();
     if (a.rest().size() != 1) throw Error("usage: dockline topic info TOPIC");
-    std::string topic = ros_topic_arg(a.rest()[0]);
+    std::string topic = ros_topic_name(a.rest()[0]);
     g.refresh(kSettle);
     std::string dds = to_dds_topic(topic);
     int n = 0;
@@ -160,7 +155,7 @@ int cmd_topic(Args a) {
     a.no_more_options();
     if (a.rest().size() != 1)
       throw Error("usage: dockline topic echo TOPIC [-n N] [--json] [--full] [--wait S] [--discovered]");
-    std::string topic = ros_topic_arg(a.rest()[0]);
+    std::string topic = ros_topic_name(a.rest()[0]);
     auto [w, type] = resolve_topic(g, topic, wait, discovered);
     // dockline's own types go through the compiled reflection: no type lookup round trip,
     // and it works with peers that do not answer type lookups. Any other type is decoded
@@ -194,7 +189,7 @@ int cmd_topic(Args a) {
     double wait = a.number("--wait", 10, 0, 3600);
     a.no_more_options();
     if (a.rest().size() != 1) throw Error("usage: dockline topic hz TOPIC [--window S] [-n REPORTS]");
-    std::string topic = ros_topic_arg(a.rest()[0]);
+    std::string topic = ros_topic_name(a.rest()[0]);
     auto [w, type] = resolve_topic(g, topic, wait);
     catch_stop();
     // Measured in C++ at arrival (ros2 topic hz under-reports camera rates in Python).

@@ -85,7 +85,7 @@ void Graph::refresh(double settle_s) {
 }
 
 std::vector<EndpointInfo> Graph::writers_of(const std::string& topic) const {
-  std::string dds = topic.starts_with("rt/") ? topic : to_dds_topic(topic);
+  std::string dds = to_dds_topic(ros_topic_name(topic));
   std::vector<EndpointInfo> out;
   for (auto& e : endpoints_)
     if (e.writer && e.topic == dds) out.push_back(e);

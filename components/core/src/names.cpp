@@ -40,6 +40,11 @@ std::string from_dds_topic(std::string_view dds_name) {
   return std::string(dds_name);
 }
 
+std::string ros_topic_name(std::string_view user_input) {
+  if (user_input.starts_with("rt/")) return from_dds_topic(user_input);
+  return user_input.starts_with("/") ? std::string(user_input) : "/" + std::string(user_input);
+}
+
 std::string to_dds_type(std::string_view ros_type) {
   // pkg/msg/T -> pkg::msg::dds_::T_
   auto a = ros_type.find('/');

@@ -20,6 +20,8 @@ std::string apply_remaps(const std::map<std::string, std::string>& remaps, std::
 std::string to_dds_topic(std::string_view ros_name);
 // "rt/vehicle/sonar/image" -> "/vehicle/sonar/image"; other names are returned as they are.
 std::string from_dds_topic(std::string_view dds_name);
+// A topic as a user may name it, DDS or ROS style: "rt/a/b", "/a/b" or "a/b" -> "/a/b".
+std::string ros_topic_name(std::string_view user_input);
 // "dockline_msgs/msg/Header" <-> "dockline_msgs::msg::dds_::Header_"
 std::string to_dds_type(std::string_view ros_type);
 std::string from_dds_type(std::string_view dds_type);
