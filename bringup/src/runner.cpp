@@ -3,7 +3,6 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
-#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -17,6 +16,7 @@
 #include <mutex>
 #include <set>
 
+#include "dockline/bringup/spawn.hpp"
 #include "dockline/core/graph.hpp"
 #include "dockline/core/log.hpp"
 #include "dockline/core/runtime.hpp"
@@ -202,48 +202,24 @@ void Runner::start(Proc& p) {
   // `dockline` itself is on the PATH of every process it starts.
   std::string bindir = std::filesystem::path(opts_.dockline_exe).parent_path().string();
   env["PATH"] = bindir + (env.count("PATH") ? ":" + env["PATH"] : "");
-  std::vector<std::string> envs;
-  for (auto& [k, v] : env) envs.push_back(k + "=" + v);
-
-  int out[2], err[2];
-  if (pipe(out) != 0 || pipe(err) != 0) throw Error(std::string("pipe: ") + std::strerror(errno));
-  const pid_t parent = getpid();
-  pid_t pid = fork();
-  if (pid < 0) throw Error(std::string("fork: ") + std::strerror(errno));
-  if (pid == 0) {
-    setpgid(0, 0);
-    // If the launcher itself dies (even by SIGKILL), its processes must not live on as orphans.
-    prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (getppid() != parent) _exit(1);
-    signal(SIGINT, SIG_DFL);
-    signal(SIGTERM, SIG_DFL);
-    signal(SIGPIPE, SIG_DFL);
-    sigset_t none;
-    sigemptyset(&none);
-    sigprocmask(SIG_SETMASK, &none, nullptr);
-    dup2(out[1], 1);
-    dup2(err[1], 2);
-    close(out[0]), close(out[1]), close(err[0]), close(err[1]);
-    std::vector<char*> av, ev;
-    for (auto& a : argv) av.push_back(const_cast<char*>(a.c_str()));
-    av.push_back(nullptr);
-    for (auto& e : envs) ev.push_back(const_cast<char*>(e.c_str()));
-    ev.push_back(nullptr);
-    environ = ev.data();
-    execvp(av[0], av.data());
-    std::fprintf(stderr, "cannot run '%s': %s\n", av[0], std::strerror(errno));
-    _exit(127);
-  }
-  setpgid(pid, pid);
-  close(out[1]), close(err[1]);
-  fcntl(out[0], F_SETFL, O_NONBLOCK);
-  fcntl(err[0], F_SETFL, O_NONBLOCK);
-  p.pid = pid;
-  p.out_fd = out[0];
-  p.err_fd = err[0];
+  SpawnOptions so;
+  so.argv = std::move(argv);
+  so.env.emplace();
+  for (auto& [k, v] : env) so.env->push_back(k + "=" + v);
+  so.out = so.err = Stream::Pipe;
+  so.own_process_group = true;
+  // If the launcher itself dies (even by SIGKILL), its processes must not live on as orphans.
+  so.die_with_parent = true;
+  so.default_signals = true;
+  const Child c = spawn(so);
+  fcntl(c.out_fd, F_SETFL, O_NONBLOCK);
+  fcntl(c.err_fd, F_SETFL, O_NONBLOCK);
+  p.pid = c.pid;
+  p.out_fd = c.out_fd;
+  p.err_fd = c.err_fd;
   p.state = Proc::State::Running;
   p.started_at = now_s();
-  say("started " + s.name + " (pid " + std::to_string(pid) + ")");
+  say("started " + s.name + " (pid " + std::to_string(c.pid) + ")");
 }
 
 void Runner::pump(Proc& p, int fd, std::string& buf, FILE* to, bool eof) {
