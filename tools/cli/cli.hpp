@@ -2,7 +2,11 @@
 // Shared helpers of the `dockline` command line tool.
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
+
+#include "dockline/core/names.hpp"
+#include "dockline/core/topic.hpp"
 
 namespace dockline::cli {
 
@@ -22,6 +26,15 @@ class Args {
 
 // The path of this dockline binary, for the child processes commands start.
 std::string self_exe();
+
+// One number in printf notation ("%.3f", "%6.1f s"): the CLI's number formatter.
+std::string fmt(const char* printf_format, double x);
+
+// A declared topic's absolute name in namespace `ns` (core's rule; the CLI is no node).
+template <class T>
+std::string topic_in(std::string_view ns, const Topic<T>& t) {
+  return resolve_name(ns, "", t.name);
+}
 
 // Initialises the runtime for a tool (domain from $ROS_DOMAIN_ID, process name).
 void init_runtime(const std::string& tool);

@@ -1,6 +1,5 @@
 // bench transport: throughput and latency of our pub/sub, between two
 // processes (inter) or between two components composed in one (intra).
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -13,6 +12,7 @@
 #include <unordered_map>
 
 #include "cli.hpp"
+#include "dockline/bringup/spawn.hpp"
 #include "dockline/core/error.hpp"
 #include "dockline/core/pubsub.hpp"
 #include "dockline/core/runtime.hpp"
@@ -93,12 +93,13 @@ uint64_t publish_loop(Publisher<Blob>& pub, Pool& pool, double rate, double dura
   return seq;
 }
 
-void print_result(const char* mode, std::size_t size, uint64_t sent, Stats& st, const char* extra = "") {
+// The result line of both modes (latencies given: `inter` has them from the subscriber).
+void print_result(const char* mode, std::size_t size, uint64_t sent, const Stats& st, double p50, double p99,
+                  const std::string& extra) {
   uint64_t lost = sent > st.received ? sent - st.received : 0;
-  double p50 = st.pct(0.50), p99 = st.pct(0.99);
   std::printf("bench-transport mode=%s size=%zu sent=%llu received=%llu lost=%llu MBps=%.1f p50_us=%.1f p99_us=%.1f%s\n",
               mode, size, (unsigned long long)sent, (unsigned long long)st.received, (unsigned long long)lost,
-              st.mbps(), p50, p99, extra);
+              st.mbps(), p50, p99, extra.c_str());
   std::fflush(stdout);
 }
 
@@ -141,16 +142,20 @@ int run_subscriber(const std::string& topic, double timeout) {
 // Cyclone's own ddsperf, pub and sub in two processes with the same configuration,
 // as the reference for `inter`. Returns its sustained MB/s (0 if it could not run).
 double run_ddsperf(std::size_t size, double rate, double duration) {
-  std::string dur = std::to_string(static_cast<int>(duration + 0.999));
-  std::string sub_dur = std::to_string(static_cast<int>(duration + 3.999));
-  std::string sz = std::to_string(size);
-  std::string pub_cmd = "ddsperf -D " + dur + " pub " + (rate > 0 ? std::to_string(rate) + "Hz " : "") + "size " + sz +
-                        " >/dev/null 2>&1";
-  std::string sub_cmd = "ddsperf -D " + sub_dur + " -Qminmatch:1 sub 2>&1";
-  FILE* sub = popen(sub_cmd.c_str(), "r");
-  if (!sub) return 0;
+  bringup::SpawnOptions so;
+  so.argv = {"ddsperf", "-D", std::to_string(static_cast<int>(duration + 3.999)), "-Qminmatch:1", "sub"};
+  so.out = bringup::Stream::Pipe;
+  so.err = bringup::Stream::ToStdout;
+  const bringup::Child sub_proc = bringup::spawn(so);
+  FILE* sub = fdopen(sub_proc.out_fd, "r");
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  std::thread pub([&] { [[maybe_unused]] int rc = std::system(pub_cmd.c_str()); });
+  bringup::SpawnOptions po;
+  po.argv = {"ddsperf", "-D", std::to_string(static_cast<int>(duration + 0.999)), "pub"};
+  if (rate > 0) po.argv.push_back(fmt("%g", rate) + "Hz");
+  po.argv.insert(po.argv.end(), {"size", std::to_string(size)});
+  po.out = bringup::Stream::Null;
+  po.err = bringup::Stream::ToStdout;
+  const pid_t pub = bringup::spawn(po).pid;
   char line[512];
   double t0 = -1, t1 = -1;
   unsigned long long n0 = 0, n1 = 0;
@@ -163,8 +168,9 @@ double run_ddsperf(std::size_t size, double rate, double duration) {
     if (t0 < 0) t0 = t, n0 = total;
     if (total > n1) t1 = t, n1 = total;
   }
-  pub.join();
-  pclose(sub);
+  bringup::wait_child(pub);
+  fclose(sub);
+  bringup::wait_child(sub_proc.pid);
   if (t1 <= t0) return 0;
   return static_cast<double>(n1 - n0) * static_cast<double>(size) / (t1 - t0) / 1e6;
 }
@@ -193,7 +199,8 @@ int cmd_bench(Args a) {
   bool ddsperf = a.flag("--ddsperf");
   a.no_more_options();
   if (mode != "inter" && mode != "intra") throw Error("--mode must be inter or intra, got '" + mode + "'");
-  std::string topic = "/bench/blob_" + std::to_string(getpid());
+  // A topic of this run's own: benchmarks side by side never hear each other.
+  const std::string topic = topic_in("", topics::kBenchBlob) + "_" + std::to_string(getpid());
   Pool pool(size, 4);
 
   if (mode == "intra") {
@@ -227,28 +234,16 @@ int cmd_bench(Args a) {
     }
     exec.stop();
     std::lock_guard lk(m);
-    char extra[96];
-    std::snprintf(extra, sizeof extra, " copied_bytes=%llu", (unsigned long long)st.copied_bytes);
-    print_result("intra", size, sent, st, extra);
+    print_result("intra", size, sent, st, st.pct(0.50), st.pct(0.99), " copied_bytes=" + std::to_string(st.copied_bytes));
     return 0;
   }
 
   // inter: the subscriber is another process (this binary, `bench transport-sub`).
-  int fds[2];
-  if (pipe(fds) != 0) throw Error("pipe failed");
-  pid_t child = fork();
-  if (child == 0) {
-    dup2(fds[1], 1);
-    close(fds[0]);
-    close(fds[1]);
-    std::string exe = self_exe();
-    std::string to = std::to_string(duration + 60);
-    execl(exe.c_str(), exe.c_str(), "bench", "transport-sub", "--topic", topic.c_str(), "--timeout", to.c_str(),
-          static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  close(fds[1]);
-  FILE* in = fdopen(fds[0], "r");
+  bringup::SpawnOptions so;
+  so.argv = {self_exe(), "bench", "transport-sub", "--topic", topic, "--timeout", fmt("%g", duration + 60)};
+  so.out = bringup::Stream::Pipe;
+  const bringup::Child child = bringup::spawn(so);
+  FILE* in = fdopen(child.out_fd, "r");
   init_runtime("bench");
   Publisher<Blob> pub(topic, kBenchQos);
   char line[512];
@@ -271,26 +266,20 @@ int cmd_bench(Args a) {
                     &bytes, &first, &last, &p50, &p99) == 6)
       got = true;
   }
-  int status = 0;
-  waitpid(child, &status, 0);
+  bringup::wait_child(child.pid);
   fclose(in);
   if (!got) throw Error("benchmark subscriber gave no result");
   st.received = rec;
   st.bytes = bytes;
   st.first_ns = first;
   st.last_ns = last;
-  st.lat_us = {p50, p99};
-  uint64_t lost = sent > rec ? sent - rec : 0;
   std::string extra;
   if (ddsperf) {
     double ref = run_ddsperf(size, rate, duration);
-    char b[96];
-    std::snprintf(b, sizeof b, " ddsperf_MBps=%.1f ratio=%.2f", ref, ref > 0 ? st.mbps() / ref : 0.0);
-    extra = b;
+    extra = " ddsperf_MBps=" + fmt("%.1f", ref) + " ratio=" + fmt("%.2f", ref > 0 ? st.mbps() / ref : 0.0);
   }
-  std::printf("bench-transport mode=inter size=%zu sent=%llu received=%llu lost=%llu MBps=%.1f p50_us=%.1f p99_us=%.1f%s\n",
-              size, (unsigned long long)sent, rec, (unsigned long long)lost, st.mbps(), p50, p99, extra.c_str());
-  return lost ? 1 : 0;
+  print_result("inter", size, sent, st, p50, p99, extra);
+  return sent > rec ? 1 : 0;
 }
 
 }  // namespace dockline::cli

@@ -2,8 +2,6 @@
 // job. `mission run` launches bringup/sim.launch.yaml (simulator, simulated camera,
 // vehicle and dock computers as separate processes), starts the mission over DDS,
 // watches it against the ground truth and writes a report.
-#include <sys/prctl.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -22,6 +20,7 @@
 
 #include "cli.hpp"
 #include "dockline/bringup/launch.hpp"
+#include "dockline/bringup/spawn.hpp"
 #include "dockline/core/error.hpp"
 #include "dockline/core/executor.hpp"
 #include "dockline/core/pubsub.hpp"
@@ -42,41 +41,6 @@ namespace {
 
 std::atomic<bool> g_interrupted{false};
 
-// Starts `argv` in its own process group with stdout+stderr to `log`.
-pid_t spawn(const std::vector<std::string>& argv, const std::string& log) {
-  pid_t pid = fork();
-  if (pid < 0) throw Error("fork failed");
-  if (pid == 0) {
-    setpgid(0, 0);
-    prctl(PR_SET_PDEATHSIG, SIGTERM);
-    FILE* f = std::fopen(log.c_str(), "w");
-    if (f) {
-      dup2(fileno(f), 1);
-      dup2(fileno(f), 2);
-    }
-    std::vector<char*> a;
-    for (auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
-    a.push_back(nullptr);
-    execv(a[0], a.data());
-    _exit(127);
-  }
-  setpgid(pid, pid);
-  return pid;
-}
-
-// Stops a launcher: SIGINT (it shuts its processes down), then SIGKILL to the group.
-int stop(pid_t pid, double timeout_s) {
-  int status = 0;
-  kill(pid, SIGINT);
-  for (double t = 0; t < timeout_s; t += 0.1) {
-    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  kill(-pid, SIGKILL);
-  waitpid(pid, &status, 0);
-  return 137;
-}
-
 std::string tail_of(const std::string& path, size_t lines) {
   std::ifstream in(path);
   std::vector<std::string> all;
@@ -84,12 +48,6 @@ std::string tail_of(const std::string& path, size_t lines) {
   std::string out;
   for (size_t i = all.size() > lines ? all.size() - lines : 0; i < all.size(); ++i) out += "  " + all[i] + "\n";
   return out;
-}
-
-std::string fmt(const char* f, double x) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, x);
-  return b;
 }
 
 struct MissionOptions {
@@ -126,6 +84,22 @@ std::string derived_scenario(const std::string& src, const std::string& dir, con
   return out;
 }
 
+// Starts `argv` with stdout+stderr to `log`, in its own process group (stop_child's
+// SIGKILL reaches all it started); it dies with us.
+pid_t spawn_logged(const std::vector<std::string>& argv, const std::string& log) {
+  bringup::SpawnOptions so;
+  so.argv = argv;
+  so.out = bringup::Stream::File;
+  so.out_file = log;
+  so.err = bringup::Stream::ToStdout;
+  so.own_process_group = true;
+  so.die_with_parent = true;
+  return bringup::spawn(so).pid;
+}
+
+// The vehicle's namespace in bringup/sim.launch.yaml (its `vehicle_ns` default).
+constexpr std::string_view kVehicleNs = "vehicle";
+
 MissionResult run_mission(const MissionOptions& o) {
   fs::create_directories(o.report);
   const std::string report = fs::absolute(o.report).string();
@@ -136,14 +110,14 @@ MissionResult run_mission(const MissionOptions& o) {
   const sim::Scenario sc = sim::load_scenario(scen);
   const double speed = o.speed;
   // Where the mission expects the dock: the scenario's platform position and component depth.
-  char lk[128];
-  std::snprintf(lk, sizeof lk, "[%.3f, %.3f, %.3f]", sc.dock_ne.x(), sc.dock_ne.y(), sc.component_depth);
+  const std::string lk =
+      "[" + fmt("%.3f", sc.dock_ne.x()) + ", " + fmt("%.3f", sc.dock_ne.y()) + ", " + fmt("%.3f", sc.component_depth) + "]";
   const std::string share = bringup::share_dir();
   if (!getenv("CYCLONEDDS_URI")) setenv("CYCLONEDDS_URI", ("file://" + share + "/config/dds/loopback.xml").c_str(), 1);
   const std::string log = report + "/launch.log";
   std::vector<std::string> argv = {self_exe(), "launch", share + "/bringup/sim.launch.yaml", "scenario:=" + scen,
                                    "speed:=" + fmt("%.3f", speed), "camera_fps:=" + fmt("%.2f", 4.0 * std::max(speed, 0.25)),
-                                   "dock_depth:=" + fmt("%.3f", sc.component_depth), std::string("last_known_dock:=") + lk};
+                                   "dock_depth:=" + fmt("%.3f", sc.component_depth), "last_known_dock:=" + lk};
   if (!o.quiet)
     std::fprintf(stderr, "mission: scenario %s (seed %llu), speed %.1f, report %s\n", o.scenario.c_str(),
                  static_cast<unsigned long long>(sc.seed), speed, report.c_str());
@@ -162,7 +136,7 @@ MissionResult run_mission(const MissionOptions& o) {
   int hard = 0;
   bool was_contact = false;
   const double plate_z = 0.115, magnet_z = 0.25;  // vehicle latch plate above its origin, magnet below the centre
-  Subscription<m::MissionStatus> s_status("/vehicle/mission/status", topics::kMissionStatus.qos, exec,
+  Subscription<m::MissionStatus> s_status(topic_in(kVehicleNs, topics::kMissionStatus), topics::kMissionStatus.qos, exec,
                                           [&](const MsgPtr<m::MissionStatus>& s) {
                                             std::lock_guard lk(mu);
                                             state = s->state;
@@ -171,7 +145,7 @@ MissionResult run_mission(const MissionOptions& o) {
                                             last_request_id = s->last_request_id;
                                             command_ok = s->last_command_ok;
                                           });
-  Subscription<m::GuidanceState> s_state("/vehicle/guidance/state", topics::kGuidanceState.qos, exec,
+  Subscription<m::GuidanceState> s_state(topic_in(kVehicleNs, topics::kGuidanceState), topics::kGuidanceState.qos, exec,
                                          [&](const MsgPtr<m::GuidanceState>& s) {
                                            std::lock_guard lk(mu);
                                            std::string n(get_string(s->state_name));
@@ -181,7 +155,7 @@ MissionResult run_mission(const MissionOptions& o) {
                                            Eigen::Vector3d g(s->goal_position[0], s->goal_position[1], s->goal_position[2]);
                                            if (traj.goals.empty() || (traj.goals.back() - g).norm() > 0.05) traj.goals.push_back(g);
                                          });
-  Subscription<m::GroundTruth> s_truth(topics::kGroundTruth.name, topics::kGroundTruth.qos, exec,
+  Subscription<m::GroundTruth> s_truth(topic_in(kVehicleNs, topics::kGroundTruth), topics::kGroundTruth.qos, exec,
                                        [&](const MsgPtr<m::GroundTruth>& g) {
                                          std::lock_guard lk(mu);
                                          sim_t = static_cast<double>(g->header.stamp_ns) * 1e-9;
@@ -207,24 +181,24 @@ MissionResult run_mission(const MissionOptions& o) {
                                            final_offset = approach_offset;
                                          }
                                        });
-  Subscription<m::DockFix> s_fix("/vehicle/dock/fix", topics::kDockFix.qos, exec, [&](const MsgPtr<m::DockFix>& f) {
+  Subscription<m::DockFix> s_fix(topic_in(kVehicleNs, topics::kDockFix), topics::kDockFix.qos, exec, [&](const MsgPtr<m::DockFix>& f) {
     std::lock_guard lk(mu);
     if (f->source < 4) traj.fixes[f->source].push_back({f->position_ned[0], f->position_ned[1], f->position_ned[2]});
   });
-  Subscription<m::DockEstimate> s_est("/vehicle/dock/estimate", topics::kDockEstimate.qos, exec,
+  Subscription<m::DockEstimate> s_est(topic_in(kVehicleNs, topics::kDockEstimate), topics::kDockEstimate.qos, exec,
                                       [&](const MsgPtr<m::DockEstimate>& e) {
                                         std::lock_guard lk(mu);
                                         if (e->valid) traj.estimates.push_back({e->position[0], e->position[1], e->position[2]});
                                       });
-  Subscription<m::NavState> s_nav("/vehicle/nav/state", topics::kNavState.qos, exec, [&](const MsgPtr<m::NavState>& n) {
+  Subscription<m::NavState> s_nav(topic_in(kVehicleNs, topics::kNavState), topics::kNavState.qos, exec, [&](const MsgPtr<m::NavState>& n) {
     std::lock_guard lk(mu);
     Eigen::Vector3d p(n->north, n->east, n->depth);
     if (traj.vehicle_nav.empty() || (traj.vehicle_nav.back() - p).norm() > 0.05) traj.vehicle_nav.push_back(p);
   });
-  Publisher<m::MissionCommand> cmd_pub("/vehicle/mission/command", topics::kMissionCommand.qos);
+  Publisher<m::MissionCommand> cmd_pub(topic_in(kVehicleNs, topics::kMissionCommand), topics::kMissionCommand.qos);
 
   exec.start_thread();
-  const pid_t launcher = spawn(argv, log);
+  const pid_t launcher = spawn_logged(argv, log);
   auto prev_sigint = std::signal(SIGINT, [](int) { g_interrupted = true; });
   const auto wall0 = std::chrono::steady_clock::now();
   auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(); };
@@ -234,14 +208,10 @@ MissionResult run_mission(const MissionOptions& o) {
   double last_send = -1, last_print = -1, recovered_wait_from = NAN;
   MissionResult r;
   const bool tty = isatty(2);
-  int launcher_status = 0;
-  bool launcher_gone = false;
+  std::optional<int> launcher_exit;
   for (;;) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    if (waitpid(launcher, &launcher_status, WNOHANG) == launcher) {
-      launcher_gone = true;
-      break;
-    }
+    if ((launcher_exit = bringup::child_exited(launcher))) break;
     if (g_interrupted) {
       r.reason = "interrupted";
       break;
@@ -302,12 +272,12 @@ MissionResult run_mission(const MissionOptions& o) {
   if (!o.quiet && tty) std::fputc('\n', stderr);
   std::signal(SIGINT, prev_sigint);
   exec.stop();
-  if (launcher_gone) {
-    if (r.reason.empty()) r.reason = "the launch ended early (exit " + std::to_string(WEXITSTATUS(launcher_status)) + ")";
+  if (launcher_exit) {
+    if (r.reason.empty()) r.reason = "the launch ended early (exit " + std::to_string(*launcher_exit) + ")";
     std::fprintf(stderr, "mission: the launch ended before the mission did; last lines of %s:\n%s", log.c_str(),
                  tail_of(log, 15).c_str());
   } else {
-    stop(launcher, 25);
+    bringup::stop_child(launcher, SIGINT, 25);  // the launcher shuts its processes down
   }
   {
     std::lock_guard lk(mu);
@@ -388,7 +358,12 @@ int mission_montecarlo(Args& a) {
   // Jobs run side by side only in network namespaces of their own (each has its own
   // loopback, so each simulated camera can serve on 127.0.0.1 and DDS never mixes).
   const bool netns = jobs > 1;
-  if (netns && (geteuid() != 0 || std::system("command -v unshare >/dev/null && command -v ip >/dev/null") != 0))
+  auto have_tools = [] {
+    bringup::SpawnOptions so;
+    so.argv = {"/bin/sh", "-c", "command -v unshare >/dev/null && command -v ip >/dev/null"};
+    return bringup::wait_child(bringup::spawn(so).pid) == 0;
+  };
+  if (netns && (geteuid() != 0 || !have_tools()))
     throw Error("--jobs > 1 runs each mission in its own network namespace: needs root, unshare and ip");
   struct Run {
     int k;
@@ -436,7 +411,7 @@ int mission_montecarlo(Args& a) {
       for (auto& c : cmd) line += " '" + c + "'";
       cmd = {"/usr/bin/unshare", "--net", "/bin/sh", "-c", line};
     }
-    run.pid = spawn(cmd, run.dir + "/mission.log");
+    run.pid = spawn_logged(cmd, run.dir + "/mission.log");
   };
   auto parse = [&](Run& run) {
     std::ifstream in(run.dir + "/mission.log");
@@ -471,8 +446,7 @@ int mission_montecarlo(Args& a) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     for (auto it = running.begin(); it != running.end();) {
-      int st;
-      if (waitpid((*it)->pid, &st, WNOHANG) == (*it)->pid) {
+      if (bringup::child_exited((*it)->pid)) {
         parse(**it);
         ++finished;
         it = running.erase(it);
@@ -487,7 +461,7 @@ int mission_montecarlo(Args& a) {
                  std::string(40 - bar, '.').c_str(), finished, all.size(), docked);
   }
   std::fputc('\n', stderr);
-  for (auto* r : running) stop(r->pid, 25);
+  for (auto* r : running) bringup::stop_child(r->pid, SIGINT, 25);
   std::signal(SIGINT, prev);
   int docked = 0, aborted = 0, failed = 0, hard = 0;
   std::vector<double> times, offsets;
@@ -532,7 +506,7 @@ int cmd_guidance(Args a) {
     init_runtime("guidance");
     Executor exec("graph", Runtime::get().clock());
     std::atomic<int> st{-1};
-    Subscription<m::GuidanceState> s("/" + ns + "/guidance/state", topics::kGuidanceState.qos, exec,
+    Subscription<m::GuidanceState> s(topic_in(ns, topics::kGuidanceState), topics::kGuidanceState.qos, exec,
                                      [&](const MsgPtr<m::GuidanceState>& g) { st = g->state; });
     exec.start_thread();
     for (double t = 0; t < wait && st < 0; t += 0.05) std::this_thread::sleep_for(std::chrono::milliseconds(50));

@@ -67,7 +67,7 @@ int cmd_param(Args a) {
   auto rep = reply;
   lk.unlock();
   exec.stop();
-  if (!rep) throw Error("no reply from " + node + " within " + std::to_string(timeout).substr(0, 4) + " s");
+  if (!rep) throw Error("no reply from " + node + " within " + fmt("%g", timeout) + " s");
   if (!rep->ok) {
     std::fprintf(stderr, "%s: %s\n", node.c_str(), get_string(rep->error).data());
     return 1;

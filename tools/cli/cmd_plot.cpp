@@ -36,12 +36,6 @@ using SonarDetection = dockline_msgs_msg_dds__SonarDetection_;
 
 constexpr uint32_t kXcdr1 = 1;  // dockline's types are @final: XCDR1, as Cyclone writes them
 
-std::string fmt(const char* f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
-
 // An opened recording and the names of what it holds, for error messages.
 struct Recording {
   std::string file;
@@ -166,12 +160,6 @@ std::shared_ptr<T> match(const std::vector<std::pair<uint64_t, std::shared_ptr<T
   return best;
 }
 
-std::string ns_prefix(std::string ns) {
-  while (!ns.empty() && ns.back() == '/') ns.pop_back();
-  if (!ns.empty() && ns.front() != '/') ns = "/" + ns;
-  return ns;
-}
-
 void write_png(const cv::Mat& img, const std::string& path) {
   if (!cv::imwrite(path, img)) throw Error("cannot write " + path);
   std::printf("%s: %dx%d\n", path.c_str(), img.cols, img.rows);
@@ -186,9 +174,9 @@ void text(cv::Mat& img, const std::string& s, cv::Point at, const cv::Scalar& c,
 // ---- trajectory ------------------------------------------------------------------
 
 int plot_trajectory_cmd(const Recording& rec, const std::string& vns, const std::string& out) {
-  const std::string t_nav = vns + "/" + topics::kNavState.name, t_fix = vns + "/" + topics::kDockFix.name,
-                    t_est = vns + "/" + topics::kDockEstimate.name, t_gs = vns + "/" + topics::kGuidanceState.name,
-                    t_truth = topics::kGroundTruth.name;
+  const std::string t_nav = topic_in(vns, topics::kNavState), t_fix = topic_in(vns, topics::kDockFix),
+                    t_est = topic_in(vns, topics::kDockEstimate), t_gs = topic_in(vns, topics::kGuidanceState),
+                    t_truth = topic_in(vns, topics::kGroundTruth);
   const bool has_nav = rec.find<NavState>(t_nav), has_truth = rec.find<GroundTruth>(t_truth);
   if (!has_nav && !has_truth)
     throw Error("no " + t_nav + " or " + t_truth + " in " + rec.file + "; topics are: " + rec.topic_list());
@@ -258,7 +246,7 @@ std::vector<cv::Point> sector(const FanGeometry& g, const SonarDetection& det) {
 }
 
 int plot_sonar_cmd(const Recording& rec, const std::string& vns, double at_s, int width, const std::string& out) {
-  const std::string t_img = vns + "/" + topics::kSonarImage.name, t_det = vns + "/" + topics::kSonarDetections.name;
+  const std::string t_img = topic_in(vns, topics::kSonarImage), t_det = topic_in(vns, topics::kSonarDetections);
   rec.need<SonarImage>(t_img);
   const bool has_det = rec.find<SonarDetections>(t_det);
   const uint64_t t = rec.at(at_s);
@@ -315,8 +303,8 @@ int plot_sonar_cmd(const Recording& rec, const std::string& vns, double at_s, in
 // ---- camera ----------------------------------------------------------------------
 
 int plot_camera_cmd(const Recording& rec, const std::string& vns, double at_s, int width, const std::string& out) {
-  const std::string t_img = vns + "/" + topics::kCameraImage.name, t_roi = vns + "/" + topics::kCameraRoi.name,
-                    t_led = vns + "/" + topics::kLedDetections.name, t_mk = vns + "/" + topics::kMarkerDetections.name;
+  const std::string t_img = topic_in(vns, topics::kCameraImage), t_roi = topic_in(vns, topics::kCameraRoi),
+                    t_led = topic_in(vns, topics::kLedDetections), t_mk = topic_in(vns, topics::kMarkerDetections);
   rec.need<Image>(t_img);
   const bool has_roi = rec.find<CameraRoi>(t_roi), has_led = rec.find<LedDetections>(t_led),
              has_mk = rec.find<MarkerDetections>(t_mk);
@@ -405,25 +393,18 @@ struct TimePanel {
   }
 };
 
-double tick_step(double span) {
-  const double raw = span / 6, p = std::pow(10, std::floor(std::log10(raw)));
-  for (double m : {1.0, 2.0, 5.0})
-    if (raw <= m * p) return m * p;
-  return 10 * p;
-}
-
 void draw_panel(cv::Mat& img, const TimePanel& p, const std::string& title, const std::string& ylabel) {
   const cv::Scalar ink(30, 30, 30), grid(225, 225, 225);
   const double st = tick_step(p.t1 - p.t0), sv = tick_step(p.v1 - p.v0);
   for (double t = std::ceil(p.t0 / st) * st; t <= p.t1 + 1e-9; t += st) {
     int x = p.px(t, p.v0).x;
     cv::line(img, {x, p.r.y}, {x, p.r.y + p.r.height}, grid, 1);
-    cv::putText(img, fmt("%g", t), {x - 10, p.r.y + p.r.height + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.4, ink, 1, cv::LINE_AA);
+    cv::putText(img, tick_label(t), {x - 10, p.r.y + p.r.height + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.4, ink, 1, cv::LINE_AA);
   }
   for (double v = std::ceil(p.v0 / sv) * sv; v <= p.v1 + 1e-9; v += sv) {
     int y = p.px(p.t0, v).y;
     cv::line(img, {p.r.x, y}, {p.r.x + p.r.width, y}, grid, 1);
-    cv::putText(img, fmt("%g", std::abs(v) < 1e-9 ? 0.0 : v), {p.r.x - 48, y + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4, ink, 1,
+    cv::putText(img, tick_label(v), {p.r.x - 48, y + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4, ink, 1,
                 cv::LINE_AA);
   }
   cv::rectangle(img, p.r, ink, 1);
@@ -465,7 +446,7 @@ double rms(const Series& s, const Series* ref) {
 }
 
 int plot_heave_cmd(const Recording& rec, const std::string& dns, const std::string& out) {
-  const std::string t_ws = dns + "/" + topics::kWinchStatus.name, t_truth = topics::kGroundTruth.name;
+  const std::string t_ws = topic_in(dns, topics::kWinchStatus), t_truth = topic_in(dns, topics::kGroundTruth);
   const bool has_ws = rec.find<WinchStatus>(t_ws), has_truth = rec.find<GroundTruth>(t_truth);
   if (!has_ws && !has_truth)
     throw Error("no " + t_ws + " or " + t_truth + " in " + rec.file + "; topics are: " + rec.topic_list());
@@ -546,8 +527,8 @@ int cmd_plot(Args a) {
       "usage: dockline plot trajectory|heave FILE.mcap -o OUT.png [--ns NS] [--dock-ns NS]\n"
       "       dockline plot sonar|camera FILE.mcap --at SECONDS -o OUT.png [--ns NS] [--width PX]";
   auto out = a.option("-o", "--output");
-  const std::string vns = ns_prefix(a.option("--ns").value_or("vehicle"));
-  const std::string dns = ns_prefix(a.option("--dock-ns").value_or("dock"));
+  const std::string vns = a.option("--ns").value_or("vehicle");
+  const std::string dns = a.option("--dock-ns").value_or("dock");
   const double at = a.number("--at", NAN, -1e12, 1e12);
   const int width = static_cast<int>(a.number("--width", 0, 100, 8000));
   a.no_more_options();

@@ -1,7 +1,6 @@
 // record, bag info/recover, play and bench record: MCAP recordings of DDS topics
 // (CDR payloads as received, omgidl schemas), built on dockline/recorder.
 #include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -16,6 +15,7 @@
 #include <thread>
 
 #include "cli.hpp"
+#include "dockline/bringup/spawn.hpp"
 #include "dockline/core/error.hpp"
 #include "dockline/core/names.hpp"
 #include "dockline/core/pubsub.hpp"
@@ -37,11 +37,6 @@ void on_stop(int) { g_stop = true; }
 void catch_stop() {
   signal(SIGINT, on_stop);
   signal(SIGTERM, on_stop);
-}
-
-std::string ros_name(const std::string& t) {
-  if (t.starts_with("rt/")) return from_dds_topic(t);
-  return t.starts_with("/") ? t : "/" + t;
 }
 
 // "--topics a b c": the values up to the next option.
@@ -74,7 +69,7 @@ int cmd_record(Args a) {
   if (all == !a.rest().empty()) throw Error("record: name topics or give --all (not both)");
   recorder::RecordOptions o;
   o.path = *out;
-  for (auto& t : a.rest()) o.topics.push_back(ros_name(t));
+  for (auto& t : a.rest()) o.topics.push_back(ros_topic_name(t));
   o.compression = mcap::parse_compression(comp);
   o.split_bytes = static_cast<uint64_t>(split_mb * 1e6);
   o.include_local = false;  // this process publishes nothing worth recording
@@ -202,7 +197,7 @@ int cmd_play(Args a) {
   if (a.rest().size() != 1)
     throw Error("usage: dockline play FILE.mcap [--rate R] [--loop] [--topics T ...] [--start S] [--duration S] [--wait-for-readers S]");
   mcap::Reader r(a.rest()[0]);
-  for (auto& t : topics) t = ros_name(t);
+  for (auto& t : topics) t = ros_topic_name(t);
   init_runtime("play");
   catch_stop();
   std::map<uint16_t, std::unique_ptr<recorder::RawWriter>> writers;
@@ -337,8 +332,8 @@ int run_source(const std::string& ns, double duration, double cam_hz, double son
   // sends a GAP, which no reader counts as lost), so that phase uses reliable keep-all:
   // the writer then waits for the recorder, and the rate is what the recorder sustains.
   QosSpec cam_qos = cam_hz > 0 ? topics::kCameraImage.qos : QosSpec{QosProfile::Command, 8};
-  Publisher<Image> cam("/" + ns + "/camera/image", cam_qos);
-  Publisher<Sonar> sonar("/" + ns + "/sonar/image", topics::kSonarImage.qos);
+  Publisher<Image> cam(topic_in(ns, topics::kCameraImage), cam_qos);
+  Publisher<Sonar> sonar(topic_in(ns, topics::kSonarImage), topics::kSonarImage.qos);
   if (!cam.wait_for_readers(1, 30) || !sonar.wait_for_readers(1, 30)) throw Error("bench record: recorder not matched");
   Pool<Image> frames({camera_frame(0), camera_frame(1), camera_frame(2)});
   Pool<Sonar> pings({sonar_ping(), sonar_ping(), sonar_ping()});
@@ -382,20 +377,12 @@ struct SourceResult {
 
 // Starts this binary as the source; returns its counts once it has finished.
 SourceResult spawn_source(const std::string& ns, double duration, double cam_hz, double sonar_hz) {
-  int fds[2];
-  if (pipe(fds) != 0) throw Error("pipe failed");
-  pid_t child = fork();
-  if (child == 0) {
-    dup2(fds[1], 1);
-    close(fds[0]);
-    close(fds[1]);
-    std::string exe = self_exe(), d = std::to_string(duration), c = std::to_string(cam_hz), s = std::to_string(sonar_hz);
-    execl(exe.c_str(), exe.c_str(), "bench", "record", "--source", "--ns", ns.c_str(), "--duration", d.c_str(),
-          "--camera-rate", c.c_str(), "--sonar-rate", s.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  close(fds[1]);
-  FILE* in = fdopen(fds[0], "r");
+  bringup::SpawnOptions so;
+  so.argv = {self_exe(), "bench", "record", "--source", "--ns", ns, "--duration", fmt("%g", duration),
+             "--camera-rate", fmt("%g", cam_hz), "--sonar-rate", fmt("%g", sonar_hz)};
+  so.out = bringup::Stream::Pipe;
+  const bringup::Child child = bringup::spawn(so);
+  FILE* in = fdopen(child.out_fd, "r");
   char line[512];
   SourceResult r;
   bool got = false;
@@ -404,8 +391,7 @@ SourceResult spawn_source(const std::string& ns, double duration, double cam_hz,
                     &r.cam_failed, &r.sonar_sent, &r.sonar_failed) == 4)
       got = true;
   fclose(in);
-  int status = 0;
-  waitpid(child, &status, 0);
+  bringup::wait_child(child.pid);
   if (!got) throw Error("bench record: the source process gave no result");
   return r;
 }
@@ -421,7 +407,7 @@ double writer_mbps(const std::string& path, double seconds_) {
   {
     mcap::Writer w(path, o);
     auto* t = reflect::find_type("Image_");
-    uint16_t ch = w.add_channel(w.add_schema(t->dds_name, "omgidl", t->idl_schema), "/bench/camera/image", "cdr");
+    uint16_t ch = w.add_channel(w.add_schema(t->dds_name, "omgidl", t->idl_schema), topic_in("bench", topics::kCameraImage), "cdr");
     while (Clock::steady_ns() - t0 < static_cast<int64_t>(seconds_ * 1e9)) {
       w.write(ch, static_cast<uint32_t>(n), static_cast<uint64_t>(dds_time()), static_cast<uint64_t>(dds_time()), bytes);
       ++n;
@@ -450,7 +436,7 @@ int bench_record(Args& a) {
   a.no_more_options();
   init_runtime("bench record");
   std::string ns = "bench_rec_" + std::to_string(getpid());
-  std::string cam_topic = "/" + ns + "/camera/image", sonar_topic = "/" + ns + "/sonar/image";
+  const std::string cam_topic = topic_in(ns, topics::kCameraImage), sonar_topic = topic_in(ns, topics::kSonarImage);
   std::string file = dir + "/" + ns + ".mcap";
   recorder::RecordOptions o;
   o.path = file;

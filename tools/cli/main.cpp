@@ -98,7 +98,7 @@ double Args::number(const std::string& name, double def, double lo, double hi) {
   char* end = nullptr;
   double d = std::strtod(v->c_str(), &end);
   if (v->empty() || *end) throw Error(name + ": '" + *v + "' is not a number");
-  if (d < lo || d > hi) throw Error(name + ": " + *v + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  if (d < lo || d > hi) throw Error(name + ": " + *v + " is out of range [" + fmt("%.10g", lo) + ", " + fmt("%.10g", hi) + "]");
   return d;
 }
 
@@ -112,6 +112,12 @@ std::string self_exe() {
   ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
   if (n <= 0) throw Error("cannot find the dockline executable (/proc/self/exe)");
   return std::string(buf, static_cast<size_t>(n));
+}
+
+std::string fmt(const char* printf_format, double x) {
+  char b[64];
+  std::snprintf(b, sizeof b, printf_format, x);
+  return b;
 }
 
 void init_runtime(const std::string& tool) {

@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <functional>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "cli.hpp"
 #include "dockline/core/error.hpp"
 
 namespace dockline::cli {
@@ -32,31 +32,21 @@ struct Panel {
   bool inside(double a, double b) const { return a >= a0 && a <= a1 && b >= b0 && b <= b1; }
 };
 
-double nice_step(double span) {
-  const double raw = span / 6, p = std::pow(10, std::floor(std::log10(raw)));
-  for (double m : {1.0, 2.0, 5.0, 10.0})
-    if (raw <= m * p) return m * p;
-  return 10 * p;
-}
-
 void axes(cv::Mat& img, const Panel& p, const std::string& title, const std::string& alabel, const std::string& blabel) {
   cv::rectangle(img, p.r, kInk, 1);
   auto label = [&](const std::string& s, cv::Point at, double scale = 0.4) {
     cv::putText(img, s, at, cv::FONT_HERSHEY_SIMPLEX, scale, kInk, 1, cv::LINE_AA);
   };
-  char buf[32];
-  const double sa = nice_step(p.a1 - p.a0), sb = nice_step(p.b1 - p.b0);
+  const double sa = tick_step(p.a1 - p.a0), sb = tick_step(p.b1 - p.b0);
   for (double a = std::ceil(p.a0 / sa) * sa; a <= p.a1 + 1e-9; a += sa) {
     cv::Point q = p.to_px(a, p.b0);
     cv::line(img, {q.x, p.r.y}, {q.x, p.r.y + p.r.height}, kGrid, 1);
-    std::snprintf(buf, sizeof buf, "%g", std::abs(a) < 1e-9 ? 0.0 : a);
-    label(buf, {q.x - 8, p.r.y + p.r.height + 14});
+    label(tick_label(a), {q.x - 8, p.r.y + p.r.height + 14});
   }
   for (double b = std::ceil(p.b0 / sb) * sb; b <= p.b1 + 1e-9; b += sb) {
     cv::Point q = p.to_px(p.a0, b);
     cv::line(img, {p.r.x, q.y}, {p.r.x + p.r.width, q.y}, kGrid, 1);
-    std::snprintf(buf, sizeof buf, "%g", std::abs(b) < 1e-9 ? 0.0 : b);
-    label(buf, {p.r.x - 34, q.y + 4});
+    label(tick_label(b), {p.r.x - 34, q.y + 4});
   }
   cv::rectangle(img, p.r, kInk, 1);
   label(title, {p.r.x, p.r.y - 8}, 0.5);
@@ -65,6 +55,15 @@ void axes(cv::Mat& img, const Panel& p, const std::string& title, const std::str
 }
 
 }  // namespace
+
+double tick_step(double span) {
+  const double raw = span / 6, p = std::pow(10, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 5.0})
+    if (raw <= m * p) return m * p;
+  return 10 * p;
+}
+
+std::string tick_label(double v) { return fmt("%g", std::abs(v) < 1e-9 ? 0.0 : v); }
 
 void plot_trajectory(const TrajectoryData& d, const std::string& path) {
   if (d.vehicle_truth.empty() && d.vehicle_nav.empty()) throw Error("plot: no vehicle positions to draw");

@@ -24,4 +24,9 @@ struct TrajectoryData {
 // Writes a PNG; throws Error when nothing can be drawn or the file cannot be written.
 void plot_trajectory(const TrajectoryData& d, const std::string& path);
 
+// Axis ticks of this figure and of `plot heave`: about six per span, 1, 2 or 5 times a
+// power of ten; labels in %g with rounding noise around zero shown as 0.
+double tick_step(double span);
+std::string tick_label(double v);
+
 }  // namespace dockline::cli
