@@ -100,114 +100,208 @@ pid_t spawn_logged(const std::vector<std::string>& argv, const std::string& log)
 // The vehicle's namespace in bringup/sim.launch.yaml (its `vehicle_ns` default).
 constexpr std::string_view kVehicleNs = "vehicle";
 
-MissionResult run_mission(const MissionOptions& o) {
+// What a run is, decided before anything starts.
+struct MissionSetup {
+  std::string report;    // absolute
+  std::string scenario;  // the derived one, in the report
+  sim::Scenario sc;
+  std::string log;       // the launch's output
+  std::vector<std::string> launch_argv;
+};
+
+// Validates the scenario first, so that a mistake stops the run with the file's own
+// line numbers before any process starts; then derives the launch from it.
+MissionSetup prepare_mission(const MissionOptions& o) {
   fs::create_directories(o.report);
-  const std::string report = fs::absolute(o.report).string();
-  sim::Scenario base = sim::load_scenario(o.scenario);  // clear errors before anything starts
-  const std::string scen = derived_scenario(o.scenario, report, [&](YAML::Node& n) {
+  MissionSetup s;
+  s.report = fs::absolute(o.report).string();
+  sim::load_scenario(o.scenario);
+  s.scenario = derived_scenario(o.scenario, s.report, [&](YAML::Node& n) {
     if (o.seed) n["seed"] = *o.seed;
   });
-  const sim::Scenario sc = sim::load_scenario(scen);
-  const double speed = o.speed;
+  s.sc = sim::load_scenario(s.scenario);
+  const sim::Scenario& sc = s.sc;
   // Where the mission expects the dock: the scenario's platform position and component depth.
   const std::string lk =
       "[" + fmt("%.3f", sc.dock_ne.x()) + ", " + fmt("%.3f", sc.dock_ne.y()) + ", " + fmt("%.3f", sc.component_depth) + "]";
   const std::string share = bringup::share_dir();
+  // Set before our runtime starts: the launched processes and this one share loopback DDS.
   if (!getenv("CYCLONEDDS_URI")) setenv("CYCLONEDDS_URI", ("file://" + share + "/config/dds/loopback.xml").c_str(), 1);
-  const std::string log = report + "/launch.log";
-  std::vector<std::string> argv = {self_exe(), "launch", share + "/bringup/sim.launch.yaml", "scenario:=" + scen,
-                                   "speed:=" + fmt("%.3f", speed), "camera_fps:=" + fmt("%.2f", 4.0 * std::max(speed, 0.25)),
-                                   "dock_depth:=" + fmt("%.3f", sc.component_depth), "last_known_dock:=" + lk};
-  if (!o.quiet)
-    std::fprintf(stderr, "mission: scenario %s (seed %llu), speed %.1f, report %s\n", o.scenario.c_str(),
-                 static_cast<unsigned long long>(sc.seed), speed, report.c_str());
-  init_runtime("mission");
-  Executor exec("mission", Runtime::get().clock());
+  s.log = s.report + "/launch.log";
+  s.launch_argv = {self_exe(), "launch", share + "/bringup/sim.launch.yaml", "scenario:=" + s.scenario,
+                   "speed:=" + fmt("%.3f", o.speed), "camera_fps:=" + fmt("%.2f", 4.0 * std::max(o.speed, 0.25)),
+                   "dock_depth:=" + fmt("%.3f", sc.component_depth), "last_known_dock:=" + lk};
+  return s;
+}
 
+// What the mission is seen doing over DDS: its status and guidance state (the verdict),
+// the ground truth (time, latch offset, contacts) and what the trajectory plot draws.
+// Fields are guarded by `mu`.
+class MissionWatch {
+ public:
   std::mutex mu;
   TrajectoryData traj;
-  traj.title = "dockline mission: " + sc.name + " (seed " + std::to_string(sc.seed) + ")";
-  std::optional<m::MissionStatus> status_copy;
   int state = -1, retries = 0;
   std::string state_name = "-", reason;
   uint64_t last_request_id = 0;
   bool command_ok = false;
-  double sim_t = 0, start_t = NAN, latch_t = NAN, final_offset = NAN, approach_offset = NAN, max_contact = 0, dist = NAN;
+  double sim_t = 0, latch_t = NAN, final_offset = NAN, max_contact = 0, dist = NAN;
   int hard = 0;
-  bool was_contact = false;
-  const double plate_z = 0.115, magnet_z = 0.25;  // vehicle latch plate above its origin, magnet below the centre
-  Subscription<m::MissionStatus> s_status(topic_in(kVehicleNs, topics::kMissionStatus), topics::kMissionStatus.qos, exec,
-                                          [&](const MsgPtr<m::MissionStatus>& s) {
-                                            std::lock_guard lk(mu);
-                                            state = s->state;
-                                            retries = static_cast<int>(s->retries);
-                                            reason = std::string(get_string(s->message));
-                                            last_request_id = s->last_request_id;
-                                            command_ok = s->last_command_ok;
-                                          });
-  Subscription<m::GuidanceState> s_state(topic_in(kVehicleNs, topics::kGuidanceState), topics::kGuidanceState.qos, exec,
-                                         [&](const MsgPtr<m::GuidanceState>& s) {
-                                           std::lock_guard lk(mu);
-                                           std::string n(get_string(s->state_name));
-                                           if (n != state_name && !traj.vehicle_truth.empty())
-                                             traj.events.push_back({traj.vehicle_truth.back(), fmt("%6.1f s  ", sim_t) + n});
-                                           state_name = n;
-                                           Eigen::Vector3d g(s->goal_position[0], s->goal_position[1], s->goal_position[2]);
-                                           if (traj.goals.empty() || (traj.goals.back() - g).norm() > 0.05) traj.goals.push_back(g);
-                                         });
-  Subscription<m::GroundTruth> s_truth(topic_in(kVehicleNs, topics::kGroundTruth), topics::kGroundTruth.qos, exec,
-                                       [&](const MsgPtr<m::GroundTruth>& g) {
-                                         std::lock_guard lk(mu);
-                                         sim_t = static_cast<double>(g->header.stamp_ns) * 1e-9;
-                                         Eigen::Vector3d v(g->vehicle_position[0], g->vehicle_position[1], g->vehicle_position[2]);
-                                         Eigen::Vector3d d(g->dock_position[0], g->dock_position[1], g->dock_position[2]);
-                                         if (traj.vehicle_truth.empty() || (traj.vehicle_truth.back() - v).norm() > 0.05) {
-                                           traj.vehicle_truth.push_back(v);
-                                           traj.dock_truth.push_back(d);
-                                         }
-                                         dist = (v - d).norm();
-                                         if (g->contact && !was_contact) {
-                                           max_contact = std::max(max_contact, g->contact_speed);
-                                           if (g->contact_speed > 0.15) ++hard;
-                                         }
-                                         was_contact = g->contact;
-                                         // Offset of the latch plate from the magnet's axis just before the
-                                         // latch (once latched, the sim holds the plate on the magnet).
-                                         const Eigen::Vector3d plate = v - Eigen::Vector3d(0, 0, plate_z);
-                                         const Eigen::Vector3d mag = d + Eigen::Vector3d(0, 0, magnet_z);
-                                         if (!g->latched) approach_offset = (plate - mag).head<2>().norm();
-                                         if (g->latched && std::isnan(latch_t)) {
-                                           latch_t = sim_t;
-                                           final_offset = approach_offset;
-                                         }
-                                       });
-  Subscription<m::DockFix> s_fix(topic_in(kVehicleNs, topics::kDockFix), topics::kDockFix.qos, exec, [&](const MsgPtr<m::DockFix>& f) {
-    std::lock_guard lk(mu);
-    if (f->source < 4) traj.fixes[f->source].push_back({f->position_ned[0], f->position_ned[1], f->position_ned[2]});
-  });
-  Subscription<m::DockEstimate> s_est(topic_in(kVehicleNs, topics::kDockEstimate), topics::kDockEstimate.qos, exec,
-                                      [&](const MsgPtr<m::DockEstimate>& e) {
-                                        std::lock_guard lk(mu);
-                                        if (e->valid) traj.estimates.push_back({e->position[0], e->position[1], e->position[2]});
-                                      });
-  Subscription<m::NavState> s_nav(topic_in(kVehicleNs, topics::kNavState), topics::kNavState.qos, exec, [&](const MsgPtr<m::NavState>& n) {
-    std::lock_guard lk(mu);
-    Eigen::Vector3d p(n->north, n->east, n->depth);
-    if (traj.vehicle_nav.empty() || (traj.vehicle_nav.back() - p).norm() > 0.05) traj.vehicle_nav.push_back(p);
-  });
-  Publisher<m::MissionCommand> cmd_pub(topic_in(kVehicleNs, topics::kMissionCommand), topics::kMissionCommand.qos);
 
-  exec.start_thread();
-  const pid_t launcher = spawn_logged(argv, log);
-  auto prev_sigint = std::signal(SIGINT, [](int) { g_interrupted = true; });
+  MissionWatch(Executor& exec, std::string title)
+      : s_status_(topic_in(kVehicleNs, topics::kMissionStatus), topics::kMissionStatus.qos, exec,
+                  [this](const MsgPtr<m::MissionStatus>& s) { on_status(*s); }),
+        s_state_(topic_in(kVehicleNs, topics::kGuidanceState), topics::kGuidanceState.qos, exec,
+                 [this](const MsgPtr<m::GuidanceState>& s) { on_state(*s); }),
+        s_truth_(topic_in(kVehicleNs, topics::kGroundTruth), topics::kGroundTruth.qos, exec,
+                 [this](const MsgPtr<m::GroundTruth>& g) { on_truth(*g); }),
+        s_fix_(topic_in(kVehicleNs, topics::kDockFix), topics::kDockFix.qos, exec, [this](const MsgPtr<m::DockFix>& f) {
+          std::lock_guard lk(mu);
+          if (f->source < 4) traj.fixes[f->source].push_back({f->position_ned[0], f->position_ned[1], f->position_ned[2]});
+        }),
+        s_est_(topic_in(kVehicleNs, topics::kDockEstimate), topics::kDockEstimate.qos, exec,
+               [this](const MsgPtr<m::DockEstimate>& e) {
+                 std::lock_guard lk(mu);
+                 if (e->valid) traj.estimates.push_back({e->position[0], e->position[1], e->position[2]});
+               }),
+        s_nav_(topic_in(kVehicleNs, topics::kNavState), topics::kNavState.qos, exec, [this](const MsgPtr<m::NavState>& n) {
+          std::lock_guard lk(mu);
+          Eigen::Vector3d p(n->north, n->east, n->depth);
+          if (traj.vehicle_nav.empty() || (traj.vehicle_nav.back() - p).norm() > 0.05) traj.vehicle_nav.push_back(p);
+        }) {
+    std::lock_guard lk(mu);
+    traj.title = std::move(title);
+  }
+
+ private:
+  void on_status(const m::MissionStatus& s) {
+    std::lock_guard lk(mu);
+    state = s.state;
+    retries = static_cast<int>(s.retries);
+    reason = std::string(get_string(s.message));
+    last_request_id = s.last_request_id;
+    command_ok = s.last_command_ok;
+  }
+  void on_state(const m::GuidanceState& s) {
+    std::lock_guard lk(mu);
+    std::string n(get_string(s.state_name));
+    if (n != state_name && !traj.vehicle_truth.empty())
+      traj.events.push_back({traj.vehicle_truth.back(), fmt("%6.1f s  ", sim_t) + n});
+    state_name = n;
+    Eigen::Vector3d g(s.goal_position[0], s.goal_position[1], s.goal_position[2]);
+    if (traj.goals.empty() || (traj.goals.back() - g).norm() > 0.05) traj.goals.push_back(g);
+  }
+  void on_truth(const m::GroundTruth& g) {
+    const double plate_z = 0.115, magnet_z = 0.25;  // vehicle latch plate above its origin, magnet below the centre
+    std::lock_guard lk(mu);
+    sim_t = static_cast<double>(g.header.stamp_ns) * 1e-9;
+    Eigen::Vector3d v(g.vehicle_position[0], g.vehicle_position[1], g.vehicle_position[2]);
+    Eigen::Vector3d d(g.dock_position[0], g.dock_position[1], g.dock_position[2]);
+    if (traj.vehicle_truth.empty() || (traj.vehicle_truth.back() - v).norm() > 0.05) {
+      traj.vehicle_truth.push_back(v);
+      traj.dock_truth.push_back(d);
+    }
+    dist = (v - d).norm();
+    if (g.contact && !was_contact_) {
+      max_contact = std::max(max_contact, g.contact_speed);
+      if (g.contact_speed > 0.15) ++hard;
+    }
+    was_contact_ = g.contact;
+    // Offset of the latch plate from the magnet's axis just before the latch (once
+    // latched, the sim holds the plate on the magnet).
+    const Eigen::Vector3d plate = v - Eigen::Vector3d(0, 0, plate_z);
+    const Eigen::Vector3d mag = d + Eigen::Vector3d(0, 0, magnet_z);
+    if (!g.latched) approach_offset_ = (plate - mag).head<2>().norm();
+    if (g.latched && std::isnan(latch_t)) {
+      latch_t = sim_t;
+      final_offset = approach_offset_;
+    }
+  }
+
+  bool was_contact_ = false;
+  double approach_offset_ = NAN;
+  Subscription<m::MissionStatus> s_status_;
+  Subscription<m::GuidanceState> s_state_;
+  Subscription<m::GroundTruth> s_truth_;
+  Subscription<m::DockFix> s_fix_;
+  Subscription<m::DockEstimate> s_est_;
+  Subscription<m::NavState> s_nav_;
+};
+
+// START, re-sent each second until the guidance echoes the request as accepted: it may
+// not be up yet, and a command sent before discovery completes is lost.
+class StartCommand {
+ public:
+  StartCommand() : pub_(topic_in(kVehicleNs, topics::kMissionCommand), topics::kMissionCommand.qos) {}
+  bool started() const { return started_; }
+  double start_t() const { return start_t_; }
+  // One step, with `w` locked; the reason when the guidance refused it for a minute.
+  std::optional<std::string> step(const MissionWatch& w, double wall) {
+    if (started_ || w.state < 0 || wall - last_send_ <= 1.0) return std::nullopt;  // not heard from the mission yet
+    const bool echoed = request_id_ != 0 && w.last_request_id == request_id_;
+    if (echoed && w.command_ok) {
+      started_ = true;
+      start_t_ = w.sim_t;
+    } else if (echoed && wall > 60) {
+      return "START refused: " + w.reason;
+    } else {
+      auto c = make_msg<m::MissionCommand>();
+      c->request_id = ++attempt_id_;
+      request_id_ = attempt_id_;
+      c->command = dockline_msgs_msg_dds__MissionCommand__COMMAND_START;
+      set_string(c->client, "dockline mission run");
+      set_string(c->argument, "");
+      pub_.publish(std::move(c));
+      last_send_ = wall;
+    }
+    return std::nullopt;
+  }
+
+ private:
+  Publisher<m::MissionCommand> pub_;
+  uint64_t attempt_id_ = static_cast<uint64_t>(getpid()) * 1000, request_id_ = 0;  // unique across runs
+  bool started_ = false;
+  double last_send_ = -1, start_t_ = NAN;
+};
+
+// The mission's outcome once it is decided, with `w` locked: ended by the guidance
+// (aborted, failed, recovered), latched but not lifted within 60 s, or out of time.
+bool mission_decided(const MissionWatch& w, double duration_s, double& latched_since, MissionResult& r) {
+  const auto s = static_cast<State>(w.state);
+  if (s == State::Aborted || s == State::Failed) {
+    r.result = s == State::Aborted ? "aborted" : "failed";
+    r.reason = w.reason;
+    return true;
+  }
+  if (s == State::Recovered) {
+    r.result = "docked";
+    r.reason = w.reason;
+    return true;
+  }
+  if (s == State::Latched && std::isnan(latched_since)) latched_since = w.sim_t;
+  // Docked at the latch; give the winch a while to lift it to the platform.
+  if (!std::isnan(latched_since) && w.sim_t - latched_since > 60) {
+    r.result = "docked";
+    r.reason = "latched; not lifted to the platform within 60 s";
+    return true;
+  }
+  if (w.sim_t >= duration_s - 0.5) {
+    r.reason = "scenario duration reached in " + w.state_name;
+    return true;
+  }
+  return false;
+}
+
+// Watches the running mission every 100 ms until it is decided, the launch ends by
+// itself, the user interrupts or the wall-time limit passes. Returns the launcher's
+// exit code when it ended by itself.
+std::optional<int> monitor_mission(const MissionOptions& o, const MissionSetup& s, pid_t launcher, MissionWatch& w,
+                                   StartCommand& start, MissionResult& r) {
   const auto wall0 = std::chrono::steady_clock::now();
   auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(); };
-  const double wall_limit = o.timeout_s > 0 ? o.timeout_s : sc.duration_s / std::max(speed, 0.1) * 3 + 120;
-  uint64_t attempt_id = static_cast<uint64_t>(getpid()) * 1000, request_id = 0;
-  bool started = false;
-  double last_send = -1, last_print = -1, recovered_wait_from = NAN;
-  MissionResult r;
+  const double wall_limit = o.timeout_s > 0 ? o.timeout_s : s.sc.duration_s / std::max(o.speed, 0.1) * 3 + 120;
   const bool tty = isatty(2);
+  double last_print = -1, latched_since = NAN;
   std::optional<int> launcher_exit;
   for (;;) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -220,80 +314,42 @@ MissionResult run_mission(const MissionOptions& o) {
       r.reason = "no result within " + fmt("%.0f", wall_limit) + " s wall time";
       break;
     }
-    std::lock_guard lk(mu);
-    // START until the guidance echoes the request (it may not be up yet).
-    if (!started && state >= 0 && wall() - last_send > 1.0) {
-      if (request_id != 0 && last_request_id == request_id && command_ok) {
-        started = true;
-        start_t = sim_t;
-      } else if (request_id != 0 && last_request_id == request_id && wall() > 60) {
-        r.reason = "START refused: " + reason;
-        break;
-      } else {
-        auto c = make_msg<m::MissionCommand>();
-        c->request_id = ++attempt_id;
-        request_id = attempt_id;
-        c->command = dockline_msgs_msg_dds__MissionCommand__COMMAND_START;
-        set_string(c->client, "dockline mission run");
-        set_string(c->argument, "");
-        cmd_pub.publish(std::move(c));
-        last_send = wall();
-      }
+    std::lock_guard lk(w.mu);
+    if (auto refused = start.step(w, wall())) {
+      r.reason = *refused;
+      break;
     }
     if (!o.quiet && wall() - last_print >= (tty ? 0.5 : 5.0)) {
       last_print = wall();
       std::fprintf(stderr, "%s[%-16s] sim %6.1f s  distance to dock %6.2f m  retries %d%s", tty ? "\r" : "",
-                   state_name.c_str(), sim_t, dist, retries, tty ? "   " : "\n");
+                   w.state_name.c_str(), w.sim_t, w.dist, w.retries, tty ? "   " : "\n");
     }
-    if (!started) continue;
-    const auto s = static_cast<State>(state);
-    if (s == State::Aborted || s == State::Failed) {
-      r.result = s == State::Aborted ? "aborted" : "failed";
-      r.reason = reason;
-      break;
-    }
-    if (s == State::Recovered) {
-      r.result = "docked";
-      r.reason = reason;
-      break;
-    }
-    if (s == State::Latched && std::isnan(recovered_wait_from)) recovered_wait_from = sim_t;
-    // Docked at the latch; give the winch a while to lift it to the platform.
-    if (!std::isnan(recovered_wait_from) && sim_t - recovered_wait_from > 60) {
-      r.result = "docked";
-      r.reason = "latched; not lifted to the platform within 60 s";
-      break;
-    }
-    if (sim_t >= sc.duration_s - 0.5) {
-      r.reason = "scenario duration reached in " + state_name;
-      break;
-    }
+    if (start.started() && mission_decided(w, s.sc.duration_s, latched_since, r)) break;
   }
   if (!o.quiet && tty) std::fputc('\n', stderr);
-  std::signal(SIGINT, prev_sigint);
-  exec.stop();
-  if (launcher_exit) {
-    if (r.reason.empty()) r.reason = "the launch ended early (exit " + std::to_string(*launcher_exit) + ")";
-    std::fprintf(stderr, "mission: the launch ended before the mission did; last lines of %s:\n%s", log.c_str(),
-                 tail_of(log, 15).c_str());
-  } else {
-    bringup::stop_child(launcher, SIGINT, 25);  // the launcher shuts its processes down
+  return launcher_exit;
+}
+
+// The numbers of the result from what was watched, and the trajectory plot. The ground
+// truth has the last word on docking: a latch it saw counts even if the status missed it.
+void collect_result(MissionWatch& w, const StartCommand& start, const std::string& report, MissionResult& r) {
+  std::lock_guard lk(w.mu);
+  r.retries = w.retries;
+  r.contact_speed_mps = w.max_contact;
+  r.hard_contacts = w.hard;
+  r.final_offset_m = w.final_offset;
+  const double end_t = !std::isnan(w.latch_t) ? w.latch_t : w.sim_t;
+  r.time_s = std::isnan(start.start_t()) ? NAN : end_t - start.start_t();
+  if (r.result != "docked" && !std::isnan(w.latch_t)) r.result = "docked";
+  try {
+    plot_trajectory(w.traj, report + "/trajectory.png");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mission: no trajectory plot: %s\n", e.what());
   }
-  {
-    std::lock_guard lk(mu);
-    r.retries = retries;
-    r.contact_speed_mps = max_contact;
-    r.hard_contacts = hard;
-    r.final_offset_m = final_offset;
-    const double end_t = !std::isnan(latch_t) ? latch_t : sim_t;
-    r.time_s = std::isnan(start_t) ? NAN : end_t - start_t;
-    if (r.result != "docked" && !std::isnan(latch_t)) r.result = "docked";  // the truth says it latched
-    try {
-      plot_trajectory(traj, report + "/trajectory.png");
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "mission: no trajectory plot: %s\n", e.what());
-    }
-  }
+}
+
+// metrics.json: the result for scripts (Monte Carlo reads hard_contacts from it).
+void write_metrics(const MissionResult& r, const MissionSetup& s, double speed) {
   YAML::Emitter j;
   j << YAML::DoubleQuoted << YAML::Flow << YAML::BeginMap;
   j << YAML::Key << "result" << YAML::Value << r.result << YAML::Key << "reason" << YAML::Value << r.reason;
@@ -306,10 +362,37 @@ MissionResult run_mission(const MissionOptions& o) {
   num("final_offset_m", r.final_offset_m);
   num("contact_speed_mps", r.contact_speed_mps);
   j << YAML::Key << "hard_contacts" << YAML::Value << r.hard_contacts << YAML::Key << "retries" << YAML::Value << r.retries;
-  j << YAML::Key << "scenario" << YAML::Value << scen << YAML::Key << "seed" << YAML::Value << sc.seed;
+  j << YAML::Key << "scenario" << YAML::Value << s.scenario << YAML::Key << "seed" << YAML::Value << s.sc.seed;
   j << YAML::Key << "speed" << YAML::Value << speed << YAML::EndMap;
-  std::ofstream(report + "/metrics.json") << j.c_str() << "\n";
-  (void)base;
+  std::ofstream(s.report + "/metrics.json") << j.c_str() << "\n";
+}
+
+MissionResult run_mission(const MissionOptions& o) {
+  const MissionSetup s = prepare_mission(o);
+  if (!o.quiet)
+    std::fprintf(stderr, "mission: scenario %s (seed %llu), speed %.1f, report %s\n", o.scenario.c_str(),
+                 static_cast<unsigned long long>(s.sc.seed), o.speed, s.report.c_str());
+  init_runtime("mission");
+  Executor exec("mission", Runtime::get().clock());
+  // Readers and the command writer exist before the launch, so nothing it says is missed.
+  MissionWatch watch(exec, "dockline mission: " + s.sc.name + " (seed " + std::to_string(s.sc.seed) + ")");
+  StartCommand start;
+  exec.start_thread();
+  const pid_t launcher = spawn_logged(s.launch_argv, s.log);
+  MissionResult r;
+  auto prev_sigint = std::signal(SIGINT, [](int) { g_interrupted = true; });
+  const std::optional<int> launcher_exit = monitor_mission(o, s, launcher, watch, start, r);
+  std::signal(SIGINT, prev_sigint);
+  exec.stop();
+  if (launcher_exit) {
+    if (r.reason.empty()) r.reason = "the launch ended early (exit " + std::to_string(*launcher_exit) + ")";
+    std::fprintf(stderr, "mission: the launch ended before the mission did; last lines of %s:\n%s", s.log.c_str(),
+                 tail_of(s.log, 15).c_str());
+  } else {
+    bringup::stop_child(launcher, SIGINT, 25);  // the launcher shuts its processes down
+  }
+  collect_result(watch, start, s.report, r);
+  write_metrics(r, s, o.speed);
   return r;
 }
 
