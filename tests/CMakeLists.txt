@@ -18,13 +18,6 @@ set(_domain 10)
 # /clock, the GigE Vision camera address 127.0.0.1).
 function(dockline_test name)
   cmake_parse_arguments(ARG "" "LOCK" "" ${ARGN})
-  if(DOCKLINE_SKIP_COMPONENTS)  # a partial developer build: leave out tests being written
-    foreach(src ${ARG_UNPARSED_ARGUMENTS})
-      if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src})
-        return()
-      endif()
-    endforeach()
-  endif()
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE dockline_test_main)
   add_dependencies(${name} dockline test_components)
