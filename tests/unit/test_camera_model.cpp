@@ -4,6 +4,8 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -282,4 +284,56 @@ TEST_CASE("a calibration file without a key is refused naming the file and the k
   CHECK_THROWS_WITH(CameraIntrinsics::load(path.string()),
                     Contains(path.string()) && Contains("camera_matrix"));
   std::filesystem::remove(path);
+}
+
+namespace {
+
+// FNV-1a of an image's bytes, row by row (the golden test compares renders bit for bit).
+uint64_t fnv1a(const cv::Mat& img) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  for (int y = 0; y < img.rows; ++y) {
+    const uint8_t* p = img.ptr<uint8_t>(y);
+    for (size_t x = 0; x < img.cols * img.elemSize(); ++x) h = (h ^ p[x]) * 0x100000001b3ull;
+  }
+  return h;
+}
+
+}  // namespace
+
+// Golden values recorded with CameraModel::render before it was split into named steps
+// (the split must not change a bit, nor the order of the random draws); they change only
+// with a deliberate change of the renderer (or of OpenCV's filters).
+TEST_CASE("golden: rendered frames are unchanged, byte for byte", "[camera][golden]") {
+  const CameraModel cam(CameraIntrinsics::load(kCalibration), DockGeometry{}, 42);
+  struct Frame {
+    const char* name;
+    CameraScene scene;
+    uint64_t frame;
+    bool bayer;
+    uint64_t golden;
+  };
+  CameraScene turbid = scene_at(6.0, 0);
+  turbid.env.attenuation = 1.5, turbid.env.backscatter = 0.3, turbid.env.forward_scatter = 0.004;
+  CameraScene surface = scene_at(3.0, 15, 0.3, 1.5);
+  surface.camera_depth = 1.0;
+  surface.up_cam = Eigen::Vector3d(0, -0.95, 0.31).normalized();
+  surface.env.ambient = 0.4, surface.env.sun_glints = 6, surface.env.gain_db = 4, surface.env.exposure_s = 0.012;
+  surface.floaters = {Eigen::Vector3d(-1.0, -1.2, 4.0), Eigen::Vector3d(1.2, -1.1, 5.0)};
+  surface.floater_albedo = 0.3;
+  CameraScene night = scene_at(2.5, -30, -0.2, 0.1);
+  night.env.ambient = 0, night.env.led_intensity = 0.5, night.env.noise = 0;
+  const std::vector<Frame> frames = {
+      {"clear water, 2 m, mono", scene_at(2.0, 10, 0.5, 0.3), 0, false, 0xd7c650626b64174bull},
+      {"clear water, 3 m, Bayer", scene_at(3.0, 20), 5, true, 0x3b13336f90c05068ull},
+      {"turbid water, 6 m, mono", turbid, 3, false, 0xe253936beafe3595ull},
+      {"near the surface: glints and floaters, Bayer", surface, 11, true, 0x1ae0983d488bc208ull},
+      {"near the surface: glints and floaters, mono, next frame", surface, 12, false, 0x4e72a65e7daadd53ull},
+      {"night, no noise, mono", night, 0, false, 0xd0d12e9d63fc2a87ull},
+  };
+  cv::Mat img;
+  for (const Frame& f : frames) {
+    cam.render(f.scene, f.frame, img, f.bayer);
+    INFO(f.name << ": digest 0x" << std::hex << fnv1a(img));
+    CHECK(fnv1a(img) == f.golden);
+  }
 }

@@ -4,7 +4,11 @@
 // vehicle) at a chosen state.
 #include <catch2/catch.hpp>
 
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <functional>
+#include <string>
 
 #include "dockline/guidance/docking_sequence.hpp"
 
@@ -304,4 +308,167 @@ TEST_CASE("the graph has every state and the dot text highlights the active one"
   std::string dot = to_dot(State::TrackEm);
   for (int i = 0; i < kStateCount; ++i) CHECK(dot.find(state_name(static_cast<State>(i))) != std::string::npos);
   CHECK(dot.find("TRACK_EM [fillcolor=\"#f5c242\"") != std::string::npos);
+}
+
+namespace {
+
+// FNV-1a of a transcript: the golden tests below compare runs bit for bit.
+uint64_t fnv1a(const std::string& s) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char ch : s) h = (h ^ ch) * 0x100000001b3ull;
+  return h;
+}
+
+// Every output of one step, doubles in hex so that a last-bit change shows.
+void record(std::string& out, const KinematicWorld& w) {
+  const Request& r = w.last;
+  const Eigen::Vector3d g = w.seq.goal();
+  char b[512];
+  std::snprintf(b, sizeof b, "%a %d %d %d %d %a %a %a %a %d%d%d%d %a %a %d %a %a %a\n", w.t, int(w.seq.state()),
+                int(w.seq.previous()), w.seq.retries(), int(w.seq.backing_off()), w.seq.time_in_state(w.t),
+                r.position.x(), r.position.y(), r.position.z(), int(r.disable[0]), int(r.disable[1]),
+                int(r.disable[2]), int(r.disable[3]), r.yaw, r.max_speed, int(r.active) * 2 + int(r.safety), g.x(),
+                g.y(), g.z());
+  out += b;
+}
+
+void record_log(std::string& out, const DockingSequence& seq) {
+  for (const Transition& tr : seq.transitions()) {
+    char b[64];
+    std::snprintf(b, sizeof b, "%a %d %d ", tr.t, int(tr.from), int(tr.to));
+    out += b + tr.reason + "\n";
+  }
+}
+
+}  // namespace
+
+// Golden values recorded with DockingSequence::step before it was split into named steps
+// (the split must not change a bit); they change only with a deliberate behaviour change.
+// GOLDEN_DUMP=1 prints each run's transitions.
+TEST_CASE("golden: guidance requests, goals and transitions are unchanged, step by step") {
+  using Script = std::function<void(KinematicWorld&, std::string&)>;
+  struct Run {
+    const char* name;
+    std::function<void(Config&)> configure;
+    Script script;
+    uint64_t golden;
+  };
+  auto until = [](KinematicWorld& w, std::string& out, const std::function<bool()>& pred, double limit_s) {
+    for (double end = w.t + limit_s; w.t < end;) {
+      w.step();
+      record(out, w);
+      if (pred()) return;
+    }
+  };
+  auto in = [&](KinematicWorld& w, std::string& out, State s, double limit_s = 1500) {
+    until(w, out, [&] { return w.seq.state() == s; }, limit_s);
+  };
+  auto run_for = [&](KinematicWorld& w, std::string& out, double s) { until(w, out, [] { return false; }, s); };
+  auto retries = [](int n) { return [n](Config& c) { c.max_retries = n; }; };
+  const std::vector<Run> runs = {
+      {"nominal to RECOVERED", retries(3),
+       [&](KinematicWorld& w, std::string& o) {
+         in(w, o, State::Recovered);
+         run_for(w, o, 2);
+       },
+       0x374821a95330c400ull},
+      {"each detection lost once, then recovered", retries(9),
+       [&](KinematicWorld& w, std::string& o) {
+         in(w, o, State::BulbDetect);
+         w.led = w.aruco = false;  // degraded to FLS_DETECT
+         in(w, o, State::FlsDetect, 60);
+         w.led = w.aruco = true;
+         in(w, o, State::Handshake);
+         w.aruco = false;  // back-off to ARUCO_DETECT's entry
+         in(w, o, State::ArucoDetect, 60);
+         w.aruco = true;
+         in(w, o, State::Descend);
+         w.frozen = true;  // DESCEND times out
+         in(w, o, State::Handshake, 200);
+         w.frozen = false;
+         in(w, o, State::TrackEm);
+         w.em = false;
+         in(w, o, State::Advance, 60);
+         w.em = true;
+         in(w, o, State::MissionComplete);
+         w.magnet = false;  // rises past the magnet
+         in(w, o, State::TrackEm, 200);
+         w.magnet = true;
+         in(w, o, State::Latched);
+         w.latched = w.magnet = false;
+         in(w, o, State::TrackEm, 60);
+         w.magnet = true;
+         in(w, o, State::Recovered);
+       },
+       0x6d1edd64669b45f8ull},
+      {"retries exhausted, FAILED, retry command, abort, reset", retries(2),
+       [&](KinematicWorld& w, std::string& o) {
+         in(w, o, State::TrackEm);
+         w.em = false;
+         in(w, o, State::Failed, 3000);
+         run_for(w, o, 60);
+         w.em = true;
+         w.seq.command(Command::Retry, w.t);
+         in(w, o, State::MissionComplete);
+         w.seq.command(Command::Abort, w.t);
+         run_for(w, o, 120);
+         w.seq.command(Command::Reset, w.t);
+         run_for(w, o, 1);
+       },
+       0x450b4f9e74c06db6ull},
+      {"late latch in TRACK_EM, then navigation lost", retries(3),
+       [&](KinematicWorld& w, std::string& o) {
+         in(w, o, State::TrackEm);
+         w.latched = w.frozen = true;
+         in(w, o, State::Latched, 5);
+         w.latched = w.frozen = false;
+         w.magnet = false;
+         in(w, o, State::TrackEm, 10);
+         w.nav = false;
+         run_for(w, o, 5);
+       },
+       0x22374f8caa454437ull},
+      {"GOTO without the sonar times out and retries",
+       [](Config& c) {
+         c.max_retries = 9;
+         c.timeout[static_cast<int>(State::Goto)] = 60;
+       },
+       [&](KinematicWorld& w, std::string& o) {
+         w.fls = w.led = w.aruco = false;
+         run_for(w, o, 200);
+         w.fls = w.led = w.aruco = true;
+         in(w, o, State::ArucoDetect);
+       },
+       0x5961add2b40109dull},
+      {"unsafe depth in DESCEND", [](Config& c) { c.max_depth = 3.2; },
+       [&](KinematicWorld& w, std::string& o) {
+         in(w, o, State::Aborted);
+         run_for(w, o, 30);
+       },
+       0x96cf98873181b118ull},
+      {"unsafe altitude in FLS_DETECT", [](Config& c) { c.max_depth = 30; },
+       [&](KinematicWorld& w, std::string& o) {
+         in(w, o, State::FlsDetect);
+         run_for(w, o, 10);
+         w.veh.z() = 19.5;  // the world's seabed is at 20 m
+         run_for(w, o, 5);
+       },
+       0x8b9619ce22c0f334ull},
+  };
+  for (const Run& run : runs) {
+    Config c;
+    run.configure(c);
+    KinematicWorld w(c);
+    std::string out;
+    w.seq.command(Command::Start, 0);
+    run.script(w, out);
+    record_log(out, w.seq);
+    if (std::getenv("GOLDEN_DUMP")) {
+      std::string l;
+      record_log(l, w.seq);
+      std::printf("== %s\n%s", run.name, l.c_str());
+    }
+    INFO(run.name << ": " << out.size() << " bytes of transcript, digest 0x" << std::hex << fnv1a(out));
+    CHECK(fnv1a(out) == run.golden);
+  }
 }

@@ -4,8 +4,12 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <stdexcept>
+#include <string>
 
 #include "dockline/sim/scenario.hpp"
 #include "dockline/sim/world.hpp"
@@ -364,4 +368,119 @@ TEST_CASE("a latched vehicle is lifted to the protected position on its own", "[
   CHECK(r.world.payout() == Approx(0.8).margin(0.02));
   CHECK(r.ctl.status().brake_on);
   CHECK(r.world.latched());
+}
+
+namespace {
+
+// FNV-1a of a transcript: the golden test below compares runs bit for bit.
+uint64_t fnv1a(const std::string& s) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char ch : s) h = (h ^ ch) * 0x100000001b3ull;
+  return h;
+}
+
+// A plant written here, not sim::World, so the golden value depends on the controller
+// only: the drum follows the drive exactly, the component hangs `payout` below a heaving
+// platform, pressure arrives at 10 Hz 30 ms late with a little deterministic noise, and
+// the script below breaks one input at a time.
+struct ScriptedPlant {
+  double t = 0, payout = 2.4, v = 0;
+  Feedback fb;
+  std::optional<DepthSample> sample;
+  int k = 0;
+  static double heave(double t) { return 0.3 * std::sin(2 * M_PI * t / 7) + 0.1 * std::sin(2 * M_PI * t / 3.1); }
+  static double heave_rate(double t) {
+    return 0.3 * 2 * M_PI / 7 * std::cos(2 * M_PI * t / 7) + 0.1 * 2 * M_PI / 3.1 * std::cos(2 * M_PI * t / 3.1);
+  }
+  double depth() const { return payout + 0.1 - heave(t); }
+  std::optional<Feedback> feedback() {
+    if (t < 0.05) return std::nullopt;                          // not reporting yet
+    if (t >= 62 && t < 63) return fb;                            // frozen: stale feedback
+    fb.stamp = t;
+    fb.payout = payout + (t >= 100 && t < 101 ? 2.0 : 0.0);      // an encoder glitch: over payout
+    fb.line_speed = v;
+    fb.line_pull = 300 + 50 * std::sin(t);
+    if (t >= 45 && t < 46) fb.line_pull = 1600;                  // overload
+    if (t >= 50 && t < 50.5) fb.line_pull = 10;                  // slack
+    fb.platform_heave = heave(t);
+    fb.platform_heave_rate = heave_rate(t);
+    fb.kill_switch = t >= 55 && t < 57;
+    fb.leaks = {false, t >= 70 && t < 72};
+    fb.leak_names = {"electronics", "battery"};
+    fb.latch_switch = fb.magnet_on = t >= 140;
+    fb.battery_voltage = t >= 74 && t < 76 ? 21.5 : 24.0;
+    fb.temperature = 12;
+    return fb;
+  }
+  std::optional<DepthSample> depth_sample() {
+    const bool dropout = t >= 66 && t < 67.5;
+    if (k % 10 == 0 && !dropout) sample = DepthSample{t - 0.03, depth() + 0.01 * std::sin(17.3 * k)};
+    return sample;
+  }
+  void advance(const Drive& d, double dt) {
+    v = d.brake ? 0.0 : d.line_speed;
+    payout += v * dt;
+    t += dt;
+    ++k;
+  }
+};
+
+void record(std::string& out, double t, const Drive& d, const Status& st) {
+  char b[640];
+  std::snprintf(b, sizeof b, "%a %a %d%d%d%d %a | %d %a %a %a %a %a %d%d%d%d %x %d %d\n", t, d.line_speed, int(d.brake),
+                int(d.magnet_on), int(d.beacon_on), int(d.leds_on), d.led_intensity, int(st.mode), st.component_depth,
+                st.depth_estimate, st.target_depth, st.pressure_age, st.payout, int(st.latched), int(st.parked),
+                int(st.brake_on), int(st.feedback_ok), st.faults, int(st.low_battery), int(st.beacon_on));
+  out += b + st.fault_text + "\n";
+}
+
+}  // namespace
+
+// Golden value recorded with WinchController::step before it was split into named steps
+// (the split must not change a bit); it changes only with a deliberate behaviour change.
+TEST_CASE("golden: the winch's drive, status and events are unchanged over a scripted run", "[winch][golden]") {
+  Config c = dock_config();
+  c.auto_retrieve = true;
+  WinchController ctl(c, Mode::Standby, 2.5);
+  ScriptedPlant plant;
+  std::string out;
+  auto result = [&](const CommandResult& r) { out += (r.accepted ? "accepted " : "refused ") + r.reason + "\n"; };
+  auto cmd_led = [](Mode m, double depth) {
+    Command c = cmd(m, depth);
+    c.leds_on = true, c.led_intensity = 0.7;
+    return c;
+  };
+  // Commands at 100 Hz step indices (exact times, no float drift in the script).
+  const std::vector<std::pair<int, std::function<void()>>> script = {
+      {500, [&] { result(ctl.command(cmd_led(Mode::Standby, 3.5))); }},
+      {1500, [&] { result(ctl.command(cmd_led(Mode::Lower, 5.0))); }},
+      {2800, [&] { result(ctl.command(cmd_led(Mode::Raise, 2.0))); }},
+      {3800, [&] { result(ctl.set_target_depth(3.0)); }},
+      {4200, [&] { result(ctl.command(cmd(Mode::Lower, 1.0))); }},
+      {4201, [&] { Command x = cmd(Mode::Standby, 3.0); x.mode = 9; result(ctl.command(x)); }},
+      {5600, [&] { result(ctl.command(cmd(Mode::Standby, 3.0))); }},  // kill switch still engaged
+      {5601, [&] { result(ctl.set_beacon(true)); }},
+      {5800, [&] { result(ctl.command(cmd_led(Mode::Standby, 3.0))); }},
+      {7800, [&] { result(ctl.command(cmd(Mode::Lower, 7.9))); }},
+      // RAISE to the platform after a depth hold: as recorded it is back in STANDBY at once
+      // (the old target_ still counts as a depth to hold), it does not park at stow_payout.
+      {9500, [&] { result(ctl.command(cmd(Mode::Raise, 0))); }},
+      {11000, [&] { result(ctl.command(cmd(Mode::Stop, 0))); }},
+      {12000, [&] { result(ctl.command(cmd(Mode::Standby, 2.5))); }},
+      {14500, [&] { result(ctl.command(cmd(Mode::Retrieve, 0))); }},
+      {17000, [&] { result(ctl.set_magnet(false)); }},
+  };
+  size_t next = 0;
+  for (int i = 0; i < 18000; ++i) {
+    while (next < script.size() && script[next].first == i) script[next++].second();
+    const double now = i * 0.01;
+    plant.t = now;
+    const Drive d = ctl.step(now, plant.feedback(), plant.depth_sample());
+    record(out, now, d, ctl.status());
+    for (const std::string& e : ctl.take_events()) out += e + "\n";
+    plant.advance(d, 0.01);
+  }
+  if (std::getenv("GOLDEN_DUMP")) std::printf("%s", out.c_str());
+  INFO(out.size() << " bytes of transcript, digest 0x" << std::hex << fnv1a(out));
+  CHECK(fnv1a(out) == 0x9d31ee27d83439d3ull);
 }
