@@ -140,55 +140,82 @@ Request DockingSequence::safe_request(const Observation& o) {
   return r;
 }
 
+// One step: the entry bookkeeping, the ends, safety, the state's timeout, a back-off in
+// progress, the dock estimate, then the state's own handler. A handler that changes the
+// state steps again at once, so the new state answers the same observation.
 Request DockingSequence::step(const Observation& o) {
+  record_entry_position(o);
+  if (state_ == State::Idle || state_ == State::Recovered) return {};
+  if (state_ == State::Aborted || state_ == State::Failed) return safe_request(o);
+  // Safety first: these end the mission whatever the state.
+  if (auto why = unsafe(o)) return abort(o, *why);
+  if (fail_on_timeout(o)) return step(o);
+  if (auto r = back_off(o)) return *r;
+  const bool dock = update_dock_reference(o);
+  return handle_state(o, dock);
+}
+
+void DockingSequence::record_entry_position(const Observation& o) {
   if (pending_entry_) {
     entry_pos_[idx(state_)] = o.position;
     pending_entry_ = false;
   }
-  if (state_ == State::Idle || state_ == State::Recovered) return {};
-  if (state_ == State::Aborted || state_ == State::Failed) return safe_request(o);
+}
 
-  // Safety first: these end the mission whatever the state.
-  if (!o.nav_valid || o.t - o.nav_t > cfg_.nav_timeout) {
-    go(State::Aborted, o.t, "navigation lost");
-    return safe_request(o);
-  }
-  if (o.position.z() > cfg_.max_depth) {
-    go(State::Aborted, o.t, "unsafe depth " + fmt(o.position.z()) + " m > " + fmt(cfg_.max_depth) + " m");
-    return safe_request(o);
-  }
-  if (o.altitude < cfg_.min_altitude) {
-    go(State::Aborted, o.t, "unsafe altitude " + fmt(o.altitude) + " m < " + fmt(cfg_.min_altitude) + " m");
-    return safe_request(o);
-  }
+std::optional<std::string> DockingSequence::unsafe(const Observation& o) const {
+  if (!o.nav_valid || o.t - o.nav_t > cfg_.nav_timeout) return std::string("navigation lost");
+  if (o.position.z() > cfg_.max_depth)
+    return "unsafe depth " + fmt(o.position.z()) + " m > " + fmt(cfg_.max_depth) + " m";
+  if (o.altitude < cfg_.min_altitude)
+    return "unsafe altitude " + fmt(o.altitude) + " m < " + fmt(cfg_.min_altitude) + " m";
+  return std::nullopt;
+}
+
+Request DockingSequence::abort(const Observation& o, const std::string& why) {
+  go(State::Aborted, o.t, why);
+  return safe_request(o);
+}
+
+bool DockingSequence::fail_on_timeout(const Observation& o) {
   const double limit = cfg_.timeout[idx(state_)];
   if (limit > 0 && time_in_state(o.t) > limit) {
     fail(o, std::string(state_name(state_)) + " timed out after " + fmt(limit) + " s");
-    return step(o);
+    return true;
   }
-  if (backoff_) {
-    if ((o.position - *backoff_).norm() > cfg_.backoff_tolerance) {
-      // Near the dock the way back passes well below the docking component (its cable and
-      // the platform are above it), so a back-off never crosses the component.
-      Eigen::Vector3d g = *backoff_;
-      // Horizontal distance from the dock to the straight way back.
-      const Eigen::Vector2d a = o.position.head<2>(), b = g.head<2>(), d = dock_ref_.head<2>();
-      const double len2 = (b - a).squaredNorm();
-      const double u = len2 > 1e-9 ? std::clamp((d - a).dot(b - a) / len2, 0.0, 1.0) : 0.0;
-      const double miss = (a + u * (b - a) - d).norm();
-      if (miss < 1.5 && o.position.z() < hold_depth() - 0.1) {
-        // First straight down, below the component, then the way back; closer than the
-        // hull's half length (1 m) first straight back along the approach at this depth.
-        g = o.position;
-        if (hdist(o.position, dock_ref_) < 1.6) g -= (1.6 - hdist(o.position, dock_ref_) + 0.4) * Eigen::Vector3d(std::cos(approach_yaw_), std::sin(approach_yaw_), 0);
-        else g.z() = hold_depth();
-      }
-      goal_ = g;
-      return hold_at(g, bearing_to(g, dock_ref_), state_ >= State::Handshake ? cfg_.close_speed : cfg_.near_speed);
-    }
-    backoff_.reset();
-  }
+  return false;
+}
 
+std::optional<Request> DockingSequence::back_off(const Observation& o) {
+  if (!backoff_) return std::nullopt;
+  if ((o.position - *backoff_).norm() > cfg_.backoff_tolerance) {
+    const Eigen::Vector3d g = way_back(o);
+    goal_ = g;
+    return hold_at(g, bearing_to(g, dock_ref_), state_ >= State::Handshake ? cfg_.close_speed : cfg_.near_speed);
+  }
+  backoff_.reset();  // there: the retried state takes over
+  return std::nullopt;
+}
+
+Eigen::Vector3d DockingSequence::way_back(const Observation& o) const {
+  // Near the dock the way back passes well below the docking component (its cable and
+  // the platform are above it), so a back-off never crosses the component.
+  Eigen::Vector3d g = *backoff_;
+  // Horizontal distance from the dock to the straight way back.
+  const Eigen::Vector2d a = o.position.head<2>(), b = g.head<2>(), d = dock_ref_.head<2>();
+  const double len2 = (b - a).squaredNorm();
+  const double u = len2 > 1e-9 ? std::clamp((d - a).dot(b - a) / len2, 0.0, 1.0) : 0.0;
+  const double miss = (a + u * (b - a) - d).norm();
+  if (miss < 1.5 && o.position.z() < hold_depth() - 0.1) {
+    // First straight down, below the component, then the way back; closer than the
+    // hull's half length (1 m) first straight back along the approach at this depth.
+    g = o.position;
+    if (hdist(o.position, dock_ref_) < 1.6) g -= (1.6 - hdist(o.position, dock_ref_) + 0.4) * Eigen::Vector3d(std::cos(approach_yaw_), std::sin(approach_yaw_), 0);
+    else g.z() = hold_depth();
+  }
+  return g;
+}
+
+bool DockingSequence::update_dock_reference(const Observation& o) {
   // The dock is moored where it was deployed: an estimate far from the last known
   // position is a distractor the tracker latched on to (a float, a vessel), not the dock.
   const bool dock = o.dock_valid && hdist(o.dock, last_known_) < cfg_.dock_search_radius;
@@ -196,175 +223,206 @@ Request DockingSequence::step(const Observation& o) {
   // is the one the handshake's ArUco fixes gave (the tracker coasts once the markers are
   // out of view, and long-range EM fixes are noisy); only TRACK_EM's EM fixes move it.
   if (dock && state_ <= State::Handshake) dock_ref_ = o.dock;
-  const double ay = approach_yaw_;
-  const Eigen::Vector3d back(std::cos(ay), std::sin(ay), 0);
+  return dock;
+}
+
+Request DockingSequence::handle_state(const Observation& o, bool dock) {
   switch (state_) {
-    case State::Goto: {
-      if (dock && (recent(o, FixKind::FlsOnly, 2.0) || recent(o, FixKind::FlsFlc, 2.0) || recent(o, FixKind::Aruco, 2.0))) {
-        go(State::FlsDetect, o.t, "the sonar sees the dock");
-        return step(o);
-      }
-      Eigen::Vector3d g(last_known_.x(), last_known_.y(), cfg_.approach_depth);
-      if (hdist(o.position, g) < cfg_.near_standoff) {
-        fail(o, "reached the last known dock position without a sonar detection");
-        return step(o);
-      }
-      goal_ = g;
-      approach_yaw_ = bearing_to(o.position, g);
-      return hold_at(g, approach_yaw_, cfg_.far_speed);
-    }
-    case State::FlsDetect: {
-      if (recent(o, FixKind::Aruco, 1.0)) {
-        approach_yaw_ = bearing_to(o.position, o.dock);
-        go(State::ArucoDetect, o.t, "ArUco markers detected");
-        return step(o);
-      }
-      if (recent(o, FixKind::FlsFlc, 1.0)) {
-        approach_yaw_ = bearing_to(o.position, o.dock);
-        go(State::BulbDetect, o.t, "the camera sees the dock's light (FLS-FLC fix)");
-        return step(o);
-      }
-      if (!dock || (!recent(o, FixKind::FlsOnly, cfg_.fls_lost) && !recent(o, FixKind::FlsFlc, cfg_.fls_lost))) {
-        fail(o, "sonar detection lost for " + fmt(cfg_.fls_lost) + " s");
-        return step(o);
-      }
-      const double yaw = bearing_to(o.position, o.dock);
-      Eigen::Vector3d g = o.dock - cfg_.near_standoff * Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0);
-      g.z() = cfg_.approach_depth;
-      goal_ = g;
-      // Slow down on the way in: the far-field estimate (depth assumed) is least sure close in.
-      const double left = hdist(o.position, g);
-      return hold_at(g, yaw, std::clamp(0.1 * left, cfg_.near_speed, cfg_.far_speed));
-    }
+    case State::Goto: return goto_(o, dock);
+    case State::FlsDetect: return fls_detect(o, dock);
     case State::BulbDetect:
     case State::ArucoDetect:
-    case State::Handshake: {
-      if (state_ == State::BulbDetect && recent(o, FixKind::Aruco, 1.0)) {
-        go(State::ArucoDetect, o.t, "ArUco markers detected");
-        return step(o);
-      }
-      const bool seen = state_ == State::BulbDetect
-                            ? recent(o, FixKind::FlsFlc, cfg_.led_lost) || recent(o, FixKind::Aruco, cfg_.led_lost)
-                            : recent(o, FixKind::Aruco, cfg_.aruco_lost);
-      if (!seen && state_ == State::BulbDetect && recent(o, FixKind::FlsOnly, cfg_.fls_lost)) {
-        // A degraded detection, not a failure: the sonar still has the dock, so far-field
-        // guidance carries on from here (no back-off, no retry).
-        go(State::FlsDetect, o.t, "the dock's light lost; the sonar still has the dock");
-        return step(o);
-      }
-      if (!seen) {
-        fail(o, state_ == State::BulbDetect ? "the dock's light lost" : "ArUco markers lost");
-        return step(o);
-      }
-      if (!dock) {  // the tracker is re-initialising on the near-field fixes: wait where we are
-        if (!waiting_at_) waiting_at_ = o.position;
-        goal_ = *waiting_at_;
-        return hold_at(*waiting_at_, ay, cfg_.close_speed);
-      }
-      waiting_at_.reset();
-      Eigen::Vector3d g = dock_ref_ - cfg_.handshake_distance * back;
-      g.z() = dock_ref_.z();
-      const double d = (o.position - g).norm();
-      goal_ = g;
-      if (state_ == State::ArucoDetect && d < cfg_.handshake_tolerance) {
-        go(State::Handshake, o.t, "at the handshake position");
-        return step(o);
-      }
-      if (state_ == State::Handshake) {
-        if (d > cfg_.handshake_tolerance) in_tolerance_since_ = -1;
-        else if (in_tolerance_since_ < 0) in_tolerance_since_ = o.t;
-        if (in_tolerance_since_ >= 0 && o.t - in_tolerance_since_ >= cfg_.handshake_hold && recent(o, FixKind::Aruco, 1.0)) {
-          go(State::Descend, o.t, "handshake held " + fmt(cfg_.handshake_hold) + " s; EM locator initialised from ArUco");
-          return step(o);
-        }
-      }
-      // The light can be seen from far off in clear water: BULB_DETECT keeps the far-field
-      // pace until it is near, ARUCO_DETECT runs at the near-field pace, both slow to the
-      // close-field speed inside 2 m.
-      double speed = state_ == State::BulbDetect ? std::clamp(0.1 * d, cfg_.near_speed, cfg_.far_speed) : cfg_.near_speed;
-      if (state_ == State::Handshake || d < 2.0) speed = cfg_.close_speed;
-      return hold_at(g, ay, speed);
-    }
-    case State::Descend: {
-      Eigen::Vector3d g = dock_ref_ - cfg_.handshake_distance * back;
-      g.z() = hold_depth();
-      goal_ = g;
-      if (std::abs(o.position.z() - g.z()) < 0.1 && hdist(o.position, g) < 0.4) {
-        go(State::Advance, o.t, "0.5 m below the docking component");
-        return step(o);
-      }
-      return hold_at(g, ay, cfg_.close_speed);
-    }
-    case State::Advance: {
-      const bool em = o.em_valid && o.t - o.em_t <= 1.0;
-      if (em && (o.em_beacon - o.position).norm() < cfg_.em_capture_radius) {
-        go(State::TrackEm, o.t, "EM beacon fix within " + fmt(cfg_.em_capture_radius) + " m");
-        return step(o);
-      }
-      Eigen::Vector3d g(dock_ref_.x(), dock_ref_.y(), hold_depth());
-      goal_ = g;
-      return hold_at(g, ay, cfg_.close_speed);
-    }
+    case State::Handshake: return near_field(o, dock);
+    case State::Descend: return descend(o);
+    case State::Advance: return advance(o);
     case State::TrackEm:
-    case State::MissionComplete: {
-      // The dock's latch report wins in either state: a report that arrives late (the
-      // dock confirms after 1 s of latch switch, then DDS) must not leave a held vehicle
-      // trying to manoeuvre.
-      if (o.latched && o.t - o.latched_t < 1.0) {
-        go(State::Latched, o.t, "the dock confirms the latch");
-        return step(o);
-      }
-      if (o.t - o.em_t > cfg_.em_lost) {
-        fail(o, "EM fix lost for " + fmt(cfg_.em_lost) + " s");
-        return step(o);
-      }
-      // Fresh fixes within the capture radius move the target (farther ones are noisy).
-      if (o.em_valid && o.t - o.em_t <= 1.0 && (o.em_beacon - o.position).norm() < cfg_.em_capture_radius)
-        dock_ref_.head<2>() = o.em_beacon.head<2>();
-      const double err = hdist(dock_ref_, o.position);
-      if (state_ == State::TrackEm) {
-        Eigen::Vector3d g(dock_ref_.x(), dock_ref_.y(), hold_depth());
-        goal_ = g;
-        if (err > cfg_.em_tolerance) in_tolerance_since_ = -1;
-        else if (in_tolerance_since_ < 0) in_tolerance_since_ = o.t;
-        if (in_tolerance_since_ >= 0 && o.t - in_tolerance_since_ >= cfg_.em_settle) {
-          go(State::MissionComplete, o.t, "beneath the magnet within " + fmt(cfg_.em_tolerance) + " m; vertical thruster off");
-          return step(o);
-        }
-        return hold_at(g, ay, cfg_.close_speed);
-      }
-      // MISSION_COMPLETE: positive buoyancy lifts the vehicle to the magnet. A miss must
-      // persist for latch_lost before it counts: the latch report may still be on its way.
-      const double plate_contact = dock_ref_.z() + cfg_.magnet_below_centre + cfg_.latch_plate_above_origin;
-      const bool drifted = err > cfg_.latch_abort_offset, rose = o.position.z() < plate_contact - 0.15;
-      if (!drifted && !rose) miss_since_ = -1;
-      else if (miss_since_ < 0) miss_since_ = o.t;
-      if (miss_since_ >= 0 && o.t - miss_since_ >= cfg_.latch_lost) {
-        fail(o, drifted ? "drifted " + fmt(err) + " m off the magnet while rising" : "rose past the magnet without a latch");
-        return step(o);
-      }
-      Request r = hold_at(Eigen::Vector3d(dock_ref_.x(), dock_ref_.y(), o.position.z()), ay, cfg_.close_speed);
-      r.disable[2] = true;
-      goal_ = r.position;
-      return r;
-    }
-    case State::Latched: {
-      if (o.t - o.latched_t > cfg_.latch_lost) {
-        fail(o, "the dock no longer reports the latch");
-        return step(o);
-      }
-      if (o.position.z() < cfg_.recovered_depth) {
-        go(State::Recovered, o.t, "lifted to the platform");
-        return {};
-      }
-      // Thrusters off: the magnet and the winch have it.
-      Request r = hold_at(o.position, ay, 0);
-      r.disable = {true, true, true, true};
-      goal_ = o.position;
-      return r;
-    }
+    case State::MissionComplete: return em_terminal(o);
+    case State::Latched: return latched(o);
     default: return {};
   }
+}
+
+Request DockingSequence::goto_(const Observation& o, bool dock) {
+  if (dock && (recent(o, FixKind::FlsOnly, 2.0) || recent(o, FixKind::FlsFlc, 2.0) || recent(o, FixKind::Aruco, 2.0))) {
+    go(State::FlsDetect, o.t, "the sonar sees the dock");
+    return step(o);
+  }
+  Eigen::Vector3d g(last_known_.x(), last_known_.y(), cfg_.approach_depth);
+  if (hdist(o.position, g) < cfg_.near_standoff) {
+    fail(o, "reached the last known dock position without a sonar detection");
+    return step(o);
+  }
+  goal_ = g;
+  approach_yaw_ = bearing_to(o.position, g);
+  return hold_at(g, approach_yaw_, cfg_.far_speed);
+}
+
+Request DockingSequence::fls_detect(const Observation& o, bool dock) {
+  if (recent(o, FixKind::Aruco, 1.0)) {
+    approach_yaw_ = bearing_to(o.position, o.dock);
+    go(State::ArucoDetect, o.t, "ArUco markers detected");
+    return step(o);
+  }
+  if (recent(o, FixKind::FlsFlc, 1.0)) {
+    approach_yaw_ = bearing_to(o.position, o.dock);
+    go(State::BulbDetect, o.t, "the camera sees the dock's light (FLS-FLC fix)");
+    return step(o);
+  }
+  if (!dock || (!recent(o, FixKind::FlsOnly, cfg_.fls_lost) && !recent(o, FixKind::FlsFlc, cfg_.fls_lost))) {
+    fail(o, "sonar detection lost for " + fmt(cfg_.fls_lost) + " s");
+    return step(o);
+  }
+  const double yaw = bearing_to(o.position, o.dock);
+  Eigen::Vector3d g = o.dock - cfg_.near_standoff * Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0);
+  g.z() = cfg_.approach_depth;
+  goal_ = g;
+  // Slow down on the way in: the far-field estimate (depth assumed) is least sure close in.
+  const double left = hdist(o.position, g);
+  return hold_at(g, yaw, std::clamp(0.1 * left, cfg_.near_speed, cfg_.far_speed));
+}
+
+// BULB_DETECT, ARUCO_DETECT and HANDSHAKE steer to the same handshake position in front
+// of the component; they differ in the detection they live on and in what ends them.
+Request DockingSequence::near_field(const Observation& o, bool dock) {
+  const double ay = approach_yaw_;
+  if (state_ == State::BulbDetect && recent(o, FixKind::Aruco, 1.0)) {
+    go(State::ArucoDetect, o.t, "ArUco markers detected");
+    return step(o);
+  }
+  const bool seen = state_ == State::BulbDetect
+                        ? recent(o, FixKind::FlsFlc, cfg_.led_lost) || recent(o, FixKind::Aruco, cfg_.led_lost)
+                        : recent(o, FixKind::Aruco, cfg_.aruco_lost);
+  if (!seen && state_ == State::BulbDetect && recent(o, FixKind::FlsOnly, cfg_.fls_lost)) {
+    // A degraded detection, not a failure: the sonar still has the dock, so far-field
+    // guidance carries on from here (no back-off, no retry).
+    go(State::FlsDetect, o.t, "the dock's light lost; the sonar still has the dock");
+    return step(o);
+  }
+  if (!seen) {
+    fail(o, state_ == State::BulbDetect ? "the dock's light lost" : "ArUco markers lost");
+    return step(o);
+  }
+  if (!dock) {  // the tracker is re-initialising on the near-field fixes: wait where we are
+    if (!waiting_at_) waiting_at_ = o.position;
+    goal_ = *waiting_at_;
+    return hold_at(*waiting_at_, ay, cfg_.close_speed);
+  }
+  waiting_at_.reset();
+  const Eigen::Vector3d g = handshake_position();
+  const double d = (o.position - g).norm();
+  goal_ = g;
+  if (state_ == State::ArucoDetect && d < cfg_.handshake_tolerance) {
+    go(State::Handshake, o.t, "at the handshake position");
+    return step(o);
+  }
+  if (state_ == State::Handshake) {
+    if (d > cfg_.handshake_tolerance) in_tolerance_since_ = -1;
+    else if (in_tolerance_since_ < 0) in_tolerance_since_ = o.t;
+    if (in_tolerance_since_ >= 0 && o.t - in_tolerance_since_ >= cfg_.handshake_hold && recent(o, FixKind::Aruco, 1.0)) {
+      go(State::Descend, o.t, "handshake held " + fmt(cfg_.handshake_hold) + " s; EM locator initialised from ArUco");
+      return step(o);
+    }
+  }
+  // The light can be seen from far off in clear water: BULB_DETECT keeps the far-field
+  // pace until it is near, ARUCO_DETECT runs at the near-field pace, both slow to the
+  // close-field speed inside 2 m.
+  double speed = state_ == State::BulbDetect ? std::clamp(0.1 * d, cfg_.near_speed, cfg_.far_speed) : cfg_.near_speed;
+  if (state_ == State::Handshake || d < 2.0) speed = cfg_.close_speed;
+  return hold_at(g, ay, speed);
+}
+
+Eigen::Vector3d DockingSequence::handshake_position() const {
+  Eigen::Vector3d g = dock_ref_ - cfg_.handshake_distance * Eigen::Vector3d(std::cos(approach_yaw_), std::sin(approach_yaw_), 0);
+  g.z() = dock_ref_.z();
+  return g;
+}
+
+Request DockingSequence::descend(const Observation& o) {
+  Eigen::Vector3d g = handshake_position();
+  g.z() = hold_depth();
+  goal_ = g;
+  if (std::abs(o.position.z() - g.z()) < 0.1 && hdist(o.position, g) < 0.4) {
+    go(State::Advance, o.t, "0.5 m below the docking component");
+    return step(o);
+  }
+  return hold_at(g, approach_yaw_, cfg_.close_speed);
+}
+
+Request DockingSequence::advance(const Observation& o) {
+  const bool em = o.em_valid && o.t - o.em_t <= 1.0;
+  if (em && (o.em_beacon - o.position).norm() < cfg_.em_capture_radius) {
+    go(State::TrackEm, o.t, "EM beacon fix within " + fmt(cfg_.em_capture_radius) + " m");
+    return step(o);
+  }
+  Eigen::Vector3d g(dock_ref_.x(), dock_ref_.y(), hold_depth());
+  goal_ = g;
+  return hold_at(g, approach_yaw_, cfg_.close_speed);
+}
+
+// TRACK_EM and MISSION_COMPLETE: both end on the dock's latch report or on losing the
+// EM fix, and both follow the EM beacon.
+Request DockingSequence::em_terminal(const Observation& o) {
+  // The dock's latch report wins in either state: a report that arrives late (the
+  // dock confirms after 1 s of latch switch, then DDS) must not leave a held vehicle
+  // trying to manoeuvre.
+  if (o.latched && o.t - o.latched_t < 1.0) {
+    go(State::Latched, o.t, "the dock confirms the latch");
+    return step(o);
+  }
+  if (o.t - o.em_t > cfg_.em_lost) {
+    fail(o, "EM fix lost for " + fmt(cfg_.em_lost) + " s");
+    return step(o);
+  }
+  // Fresh fixes within the capture radius move the target (farther ones are noisy).
+  if (o.em_valid && o.t - o.em_t <= 1.0 && (o.em_beacon - o.position).norm() < cfg_.em_capture_radius)
+    dock_ref_.head<2>() = o.em_beacon.head<2>();
+  const double err = hdist(dock_ref_, o.position);
+  return state_ == State::TrackEm ? track_em(o, err) : mission_complete(o, err);
+}
+
+Request DockingSequence::track_em(const Observation& o, double err) {
+  Eigen::Vector3d g(dock_ref_.x(), dock_ref_.y(), hold_depth());
+  goal_ = g;
+  if (err > cfg_.em_tolerance) in_tolerance_since_ = -1;
+  else if (in_tolerance_since_ < 0) in_tolerance_since_ = o.t;
+  if (in_tolerance_since_ >= 0 && o.t - in_tolerance_since_ >= cfg_.em_settle) {
+    go(State::MissionComplete, o.t, "beneath the magnet within " + fmt(cfg_.em_tolerance) + " m; vertical thruster off");
+    return step(o);
+  }
+  return hold_at(g, approach_yaw_, cfg_.close_speed);
+}
+
+Request DockingSequence::mission_complete(const Observation& o, double err) {
+  // Positive buoyancy lifts the vehicle to the magnet. A miss must persist for
+  // latch_lost before it counts: the latch report may still be on its way.
+  const double plate_contact = dock_ref_.z() + cfg_.magnet_below_centre + cfg_.latch_plate_above_origin;
+  const bool drifted = err > cfg_.latch_abort_offset, rose = o.position.z() < plate_contact - 0.15;
+  if (!drifted && !rose) miss_since_ = -1;
+  else if (miss_since_ < 0) miss_since_ = o.t;
+  if (miss_since_ >= 0 && o.t - miss_since_ >= cfg_.latch_lost) {
+    fail(o, drifted ? "drifted " + fmt(err) + " m off the magnet while rising" : "rose past the magnet without a latch");
+    return step(o);
+  }
+  Request r = hold_at(Eigen::Vector3d(dock_ref_.x(), dock_ref_.y(), o.position.z()), approach_yaw_, cfg_.close_speed);
+  r.disable[2] = true;
+  goal_ = r.position;
+  return r;
+}
+
+Request DockingSequence::latched(const Observation& o) {
+  if (o.t - o.latched_t > cfg_.latch_lost) {
+    fail(o, "the dock no longer reports the latch");
+    return step(o);
+  }
+  if (o.position.z() < cfg_.recovered_depth) {
+    go(State::Recovered, o.t, "lifted to the platform");
+    return {};
+  }
+  // Thrusters off: the magnet and the winch have it.
+  Request r = hold_at(o.position, approach_yaw_, 0);
+  r.disable = {true, true, true, true};
+  goal_ = o.position;
+  return r;
 }
 
 const std::vector<Edge>& state_graph() {

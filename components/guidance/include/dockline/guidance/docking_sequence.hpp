@@ -135,6 +135,27 @@ class DockingSequence {
   double bearing_to(const Eigen::Vector3d& from, const Eigen::Vector3d& to) const;
   bool recent(const Observation& o, FixKind k, double within) const;
   double hold_depth() const;  // vehicle depth in DESCEND / ADVANCE / TRACK_EM
+  Eigen::Vector3d handshake_position() const;  // in front of the component, at its depth
+
+  // The steps of step(), in order.
+  void record_entry_position(const Observation& o);
+  std::optional<std::string> unsafe(const Observation& o) const;  // why the mission must end
+  Request abort(const Observation& o, const std::string& why);
+  bool fail_on_timeout(const Observation& o);
+  std::optional<Request> back_off(const Observation& o);  // the request while backing off
+  Eigen::Vector3d way_back(const Observation& o) const;
+  bool update_dock_reference(const Observation& o);       // whether the estimate is the dock
+  Request handle_state(const Observation& o, bool dock);
+  // One handler per state (or group of states sharing one approach).
+  Request goto_(const Observation& o, bool dock);
+  Request fls_detect(const Observation& o, bool dock);
+  Request near_field(const Observation& o, bool dock);   // BULB_DETECT, ARUCO_DETECT, HANDSHAKE
+  Request descend(const Observation& o);
+  Request advance(const Observation& o);
+  Request em_terminal(const Observation& o);            // TRACK_EM, MISSION_COMPLETE
+  Request track_em(const Observation& o, double err);
+  Request mission_complete(const Observation& o, double err);
+  Request latched(const Observation& o);
 
   Config cfg_;
   State state_ = State::Idle, prev_ = State::Idle;
