@@ -293,62 +293,75 @@ std::string WinchController::describe_faults(uint32_t f, const Feedback* fb, dou
 
 void WinchController::tick(double now, WinchHardware& hw) { hw.drive(step(now, hw.feedback(), hw.depth())); }
 
+// One control step: read and age the inputs, raise and clear faults, decide the line
+// speed for the mode (depth hold or parking), apply the limits, then drive and report.
 Drive WinchController::step(double now, const std::optional<Feedback>& fb_in, const std::optional<DepthSample>& depth) {
-  const Limits& l = cfg_.limits;
+  const double dt = loop_dt(now);
+  const Inputs in = read_inputs(now, fb_in, depth);
+  const uint32_t f = check_faults(now, in);
+  auto_retrieve();
+
+  // Decide the line speed.
+  const bool depth_mode = mode_ == Mode::Standby || mode_ == Mode::Lower || (mode_ == Mode::Raise && target_ > 0);
+  bool brake = killed_ || !in.fresh || mode_ == Mode::Stop || parked_ || (depth_mode && in.stale);
+  double v = 0;
+  if (!brake && depth_mode) v = depth_hold_speed(dt, in);
+  else if (!brake) v = park_speed(in, brake);
+  if (!brake) {
+    limit_speed(v, f, in, dt);
+  } else {
+    v_cmd_ = 0;
+    if (depth_mode && in.stale) integ_ = 0;
+  }
+
+  report_fault_changes(f, in);
+  const Drive d = drive_outputs(brake);
+  update_status(now, in, f, d);
+  return d;
+}
+
+double WinchController::loop_dt(double now) {
   const double dt = last_t_ < 0 ? 0.0 : std::clamp(now - last_t_, 0.0, 0.1);
   last_t_ = now;
+  return dt;
+}
 
-  // Feedback: integrate the heave rate and keep a short history to align late depth samples.
-  const bool fb_ok = fb_in && now - fb_in->stamp <= l.feedback_timeout;
-  if (fb_in && fb_in->stamp > last_fb_stamp_) {
-    if (last_fb_stamp_ >= 0) heave_int_ += fb_in->platform_heave_rate * std::min(fb_in->stamp - last_fb_stamp_, 0.1);
-    last_fb_stamp_ = fb_in->stamp;
-    hist_.push_back({fb_in->stamp, fb_in->payout, heave_int_});
-    while (hist_.size() > 2 && hist_.front().t < fb_in->stamp - 3.0) hist_.pop_front();
-  }
+WinchController::Inputs WinchController::read_inputs(double now, const std::optional<Feedback>& fb_in,
+                                                     const std::optional<DepthSample>& depth) {
+  const Limits& l = cfg_.limits;
+  Inputs in;
+  in.newest = fb_in ? &*fb_in : nullptr;
+  in.fresh = fb_in && now - fb_in->stamp <= l.feedback_timeout ? &*fb_in : nullptr;
+  take_feedback(fb_in);
   if (depth && (!depth_ || depth->stamp > depth_->stamp)) depth_ = depth;
-  const double age = depth_ ? now - depth_->stamp : std::numeric_limits<double>::infinity();
-  const bool stale = age > l.pressure_timeout;
-  const double d_est = estimate_depth();
-  st_.pressure_age = age;  // fault texts below read it
+  in.pressure_age = depth_ ? now - depth_->stamp : std::numeric_limits<double>::infinity();
+  in.stale = in.pressure_age > l.pressure_timeout;
+  in.depth = estimate_depth();
+  st_.pressure_age = in.pressure_age;  // the fault texts read it
+  return in;
+}
 
-  // Faults.
+// Integrates the heave rate and keeps a short history to align late depth samples.
+void WinchController::take_feedback(const std::optional<Feedback>& fb) {
+  if (fb && fb->stamp > last_fb_stamp_) {
+    if (last_fb_stamp_ >= 0) heave_int_ += fb->platform_heave_rate * std::min(fb->stamp - last_fb_stamp_, 0.1);
+    last_fb_stamp_ = fb->stamp;
+    hist_.push_back({fb->stamp, fb->payout, heave_int_});
+    while (hist_.size() > 2 && hist_.front().t < fb->stamp - 3.0) hist_.pop_front();
+  }
+}
+
+uint32_t WinchController::check_faults(double now, const Inputs& in) {
+  const Limits& l = cfg_.limits;
   uint32_t f = 0;
-  const Feedback* fb = fb_ok ? &*fb_in : nullptr;
-  if (stale) f |= fault::kStalePressure;
-  if (fb) {
-    last_kill_switch_ = fb->kill_switch;
-    if (fb->kill_switch) {
-      f |= fault::kKill;
-      if (!killed_) {
-        killed_ = true;
-        event("kill switch engaged");
-        enter(Mode::Stop);
-      }
-    }
+  if (in.stale) f |= fault::kStalePressure;
+  if (const Feedback* fb = in.fresh) {
+    check_kill_switch(*fb);
+    if (fb->kill_switch) f |= fault::kKill;
     if (std::any_of(fb->leaks.begin(), fb->leaks.end(), [](bool b) { return b; })) f |= fault::kLeak;
     if (fb->payout > l.max_payout) f |= fault::kOverPayout;
-    // Overload and slack are confirmed over a short time (one noisy load-cell sample is not a fault).
-    if (fb->line_pull > l.max_line_pull) {
-      if (overload_since_ < 0) overload_since_ = now;
-      if (now - overload_since_ >= cfg_.overload_confirm_s) overload_ = true;
-    } else {
-      overload_since_ = -1;
-      if (fb->line_pull <= 0.9 * l.max_line_pull) overload_ = false;
-    }
-    if (fb->line_pull < l.min_line_pull) {
-      if (slack_since_ < 0) slack_since_ = now;
-      if (now - slack_since_ >= cfg_.slack_confirm_s) slack_ = true;
-    } else {
-      slack_since_ = -1;
-      slack_ = false;
-    }
-    if (fb->latch_switch && fb->magnet_on) {
-      if (latch_since_ < 0) latch_since_ = now;
-    } else {
-      latch_since_ = -1;
-    }
-    st_.latched = latch_since_ >= 0 && now - latch_since_ >= cfg_.latch_confirm_s;
+    confirm_load(now, *fb);
+    confirm_latch(now, *fb);
   } else {
     // Without fresh feedback nothing it reported can be confirmed cleared: keep those faults.
     f |= last_faults_ & (fault::kKill | fault::kLeak | fault::kOverPayout | fault::kOverload | fault::kSlack);
@@ -356,76 +369,124 @@ Drive WinchController::step(double now, const std::optional<Feedback>& fb_in, co
   }
   if (overload_) f |= fault::kOverload;
   if (slack_) f |= fault::kSlack;
-  if (!stale && d_est > l.max_depth) f |= fault::kOverDepth;
+  if (!in.stale && in.depth > l.max_depth) f |= fault::kOverDepth;
+  return f;
+}
 
-  // The vehicle cannot command the dock underwater: lift it once the latch is confirmed.
+// The kill switch stops the winch and keeps it stopped until a command after its release.
+void WinchController::check_kill_switch(const Feedback& fb) {
+  last_kill_switch_ = fb.kill_switch;
+  if (fb.kill_switch && !killed_) {
+    killed_ = true;
+    event("kill switch engaged");
+    enter(Mode::Stop);
+  }
+}
+
+// Overload and slack are confirmed over a short time (one noisy load-cell sample is not a fault).
+void WinchController::confirm_load(double now, const Feedback& fb) {
+  const Limits& l = cfg_.limits;
+  if (fb.line_pull > l.max_line_pull) {
+    if (overload_since_ < 0) overload_since_ = now;
+    if (now - overload_since_ >= cfg_.overload_confirm_s) overload_ = true;
+  } else {
+    overload_since_ = -1;
+    if (fb.line_pull <= 0.9 * l.max_line_pull) overload_ = false;
+  }
+  if (fb.line_pull < l.min_line_pull) {
+    if (slack_since_ < 0) slack_since_ = now;
+    if (now - slack_since_ >= cfg_.slack_confirm_s) slack_ = true;
+  } else {
+    slack_since_ = -1;
+    slack_ = false;
+  }
+}
+
+void WinchController::confirm_latch(double now, const Feedback& fb) {
+  if (fb.latch_switch && fb.magnet_on) {
+    if (latch_since_ < 0) latch_since_ = now;
+  } else {
+    latch_since_ = -1;
+  }
+  st_.latched = latch_since_ >= 0 && now - latch_since_ >= cfg_.latch_confirm_s;
+}
+
+// The vehicle cannot command the dock underwater: lift it once the latch is confirmed.
+void WinchController::auto_retrieve() {
   if (cfg_.auto_retrieve && st_.latched && mode_ == Mode::Standby && !killed_) {
     event("latch confirmed: automatic RETRIEVE");
     park_payout_ = cfg_.retrieve_payout;
     enter(Mode::Retrieve);
   }
+}
 
-  // Decide the line speed.
-  const bool depth_mode = mode_ == Mode::Standby || mode_ == Mode::Lower || (mode_ == Mode::Raise && target_ > 0);
-  bool brake = killed_ || !fb || mode_ == Mode::Stop || parked_ || (depth_mode && stale);
-  double v = 0;
-  if (!brake && depth_mode) {
-    double ref_rate = 0;
-    if (mode_ != Mode::Standby) {
-      const double step = cfg_.transit_speed * dt;
-      if (std::abs(target_ - ref_) <= step) {
-        ref_ = target_;
-        event(fmt("reached %.2f m", target_));
-        enter(Mode::Standby);
-      } else {
-        ref_rate = target_ > ref_ ? cfg_.transit_speed : -cfg_.transit_speed;
-        ref_ += ref_rate * dt;
-      }
-    }
-    // depth = platform depth + payout, so payout rate = platform rise rate + wanted depth rate.
-    const double e = ref_ - d_est;
-    const double v_ff = cfg_.heave_ff_gain * fb->platform_heave_rate + ref_rate;
-    const double v_unsat = v_ff + cfg_.kp * e + cfg_.ki * integ_;
-    v = std::clamp(v_unsat, -l.max_line_speed, l.max_line_speed);
-    // The integral only trims the steady error (sensor offsets, feed-forward gain): it runs
-    // near the set-point and not while saturated, so a set-point step does not wind it up.
-    if (v == v_unsat && std::abs(e) < 0.1)
-      integ_ = std::clamp(integ_ + e * dt, -0.2 / std::max(cfg_.ki, 1e-9), 0.2 / std::max(cfg_.ki, 1e-9));
-  } else if (!brake) {
-    // RETRIEVE or RAISE to the platform: drive the payout to its goal, then set the brake.
-    const double e = park_payout_ - fb->payout;
-    const double speed = mode_ == Mode::Retrieve ? cfg_.retrieve_speed : cfg_.transit_speed;
-    if (std::abs(e) < 0.01 && std::abs(fb->line_speed) < 0.05) {
-      parked_ = true;
-      brake = true;
-      event(fmt("parked at payout %.2f m", fb->payout));
+// Heave compensation (paper §2.1): LOWER / RAISE ramp the set-point at transit_speed, then
+// a PI loop on the depth estimate plus feed-forward of the platform's heave rate.
+double WinchController::depth_hold_speed(double dt, const Inputs& in) {
+  const Limits& l = cfg_.limits;
+  double ref_rate = 0;
+  if (mode_ != Mode::Standby) {
+    const double step = cfg_.transit_speed * dt;
+    if (std::abs(target_ - ref_) <= step) {
+      ref_ = target_;
+      event(fmt("reached %.2f m", target_));
+      enter(Mode::Standby);
     } else {
-      v = std::copysign(std::min({speed, stop_speed(std::abs(e), 0.5 * l.max_line_accel), cfg_.kp * std::abs(e)}), e);
+      ref_rate = target_ > ref_ ? cfg_.transit_speed : -cfg_.transit_speed;
+      ref_ += ref_rate * dt;
     }
   }
-  if (!brake) {
-    // Limits, never switched off: slow down in time for the payout and depth limits (at half
-    // the drive's deceleration: margin for the loop's one-step lag).
-    const double a_stop = 0.5 * l.max_line_accel;
-    v = std::min(v, stop_speed(l.max_payout - fb->payout, a_stop));
-    v = std::max(v, -stop_speed(fb->payout - l.min_payout, a_stop));
-    if (std::isfinite(d_est) && !stale) v = std::min(v, stop_speed(l.max_depth - d_est, a_stop));
-    if (f & (fault::kOverPayout | fault::kOverDepth | fault::kSlack)) v = std::min(v, 0.0);
-    if (f & fault::kOverload) v = std::max(v, 0.0);
-    v_cmd_ += std::clamp(v - v_cmd_, -l.max_line_accel * dt, l.max_line_accel * dt);
-  } else {
-    v_cmd_ = 0;
-    if (depth_mode && stale) integ_ = 0;
-  }
+  // depth = platform depth + payout, so payout rate = platform rise rate + wanted depth rate.
+  const double e = ref_ - in.depth;
+  const double v_ff = cfg_.heave_ff_gain * in.fresh->platform_heave_rate + ref_rate;
+  const double v_unsat = v_ff + cfg_.kp * e + cfg_.ki * integ_;
+  const double v = std::clamp(v_unsat, -l.max_line_speed, l.max_line_speed);
+  // The integral only trims the steady error (sensor offsets, feed-forward gain): it runs
+  // near the set-point and not while saturated, so a set-point step does not wind it up.
+  if (v == v_unsat && std::abs(e) < 0.1)
+    integ_ = std::clamp(integ_ + e * dt, -0.2 / std::max(cfg_.ki, 1e-9), 0.2 / std::max(cfg_.ki, 1e-9));
+  return v;
+}
 
-  const Feedback* fb_known = fb_in ? &*fb_in : nullptr;  // the newest, fresh or not: for the texts
+// RETRIEVE or RAISE to the platform: drive the payout to its goal, then set the brake.
+double WinchController::park_speed(const Inputs& in, bool& brake) {
+  const Feedback* fb = in.fresh;
+  const double e = park_payout_ - fb->payout;
+  const double speed = mode_ == Mode::Retrieve ? cfg_.retrieve_speed : cfg_.transit_speed;
+  if (std::abs(e) < 0.01 && std::abs(fb->line_speed) < 0.05) {
+    parked_ = true;
+    brake = true;
+    event(fmt("parked at payout %.2f m", fb->payout));
+    return 0;
+  }
+  const double room = stop_speed(std::abs(e), 0.5 * cfg_.limits.max_line_accel);
+  return std::copysign(std::min({speed, room, cfg_.kp * std::abs(e)}), e);
+}
+
+// Limits, never switched off: slow down in time for the payout and depth limits (at half
+// the drive's deceleration: margin for the loop's one-step lag), then the acceleration limit.
+void WinchController::limit_speed(double v, uint32_t f, const Inputs& in, double dt) {
+  const Limits& l = cfg_.limits;
+  const Feedback* fb = in.fresh;
+  const double a_stop = 0.5 * l.max_line_accel;
+  v = std::min(v, stop_speed(l.max_payout - fb->payout, a_stop));
+  v = std::max(v, -stop_speed(fb->payout - l.min_payout, a_stop));
+  if (std::isfinite(in.depth) && !in.stale) v = std::min(v, stop_speed(l.max_depth - in.depth, a_stop));
+  if (f & (fault::kOverPayout | fault::kOverDepth | fault::kSlack)) v = std::min(v, 0.0);
+  if (f & fault::kOverload) v = std::max(v, 0.0);
+  v_cmd_ += std::clamp(v - v_cmd_, -l.max_line_accel * dt, l.max_line_accel * dt);
+}
+
+void WinchController::report_fault_changes(uint32_t f, const Inputs& in) {
   if (f != last_faults_) {
     uint32_t raised = f & ~last_faults_, cleared = last_faults_ & ~f;
-    if (raised) event("fault: " + describe_faults(raised, fb_known, d_est));
-    if (cleared) event("cleared: " + describe_faults(cleared, fb_known, d_est));
+    if (raised) event("fault: " + describe_faults(raised, in.newest, in.depth));
+    if (cleared) event("cleared: " + describe_faults(cleared, in.newest, in.depth));
     last_faults_ = f;
   }
+}
 
+Drive WinchController::drive_outputs(bool brake) const {
   Drive d;
   d.line_speed = v_cmd_;
   d.brake = brake;
@@ -435,32 +496,36 @@ Drive WinchController::step(double now, const std::optional<Feedback>& fb_in, co
   d.beacon_on = beacon_ && !killed_;
   d.leds_on = leds_ && !killed_;
   d.led_intensity = d.leds_on ? led_intensity_ : 0.0;
+  return d;
+}
 
+void WinchController::update_status(double now, const Inputs& in, uint32_t f, const Drive& d) {
+  const Limits& l = cfg_.limits;
   st_.stamp = now;
   st_.mode = mode_;
   st_.component_depth = depth_ ? depth_->depth : kNaN;
-  st_.depth_estimate = d_est;
+  st_.depth_estimate = in.depth;
   st_.target_depth = target_;
-  st_.feedback_ok = fb != nullptr;
-  if (fb_in) {
-    st_.payout = fb_in->payout, st_.line_speed = fb_in->line_speed, st_.line_pull = fb_in->line_pull;
-    st_.platform_heave = fb_in->platform_heave;
-    st_.magnet_on = fb_in->magnet_on;
-    st_.battery_voltage = fb_in->battery_voltage;
-    st_.low_battery = fb_in->battery_voltage < cfg_.min_battery_voltage;
+  st_.feedback_ok = in.fresh != nullptr;
+  if (const Feedback* fb = in.newest) {
+    st_.payout = fb->payout, st_.line_speed = fb->line_speed, st_.line_pull = fb->line_pull;
+    st_.platform_heave = fb->platform_heave;
+    st_.magnet_on = fb->magnet_on;
+    st_.battery_voltage = fb->battery_voltage;
+    st_.low_battery = fb->battery_voltage < cfg_.min_battery_voltage;
   }
   st_.beacon_on = d.beacon_on, st_.leds_on = d.leds_on, st_.led_intensity = d.led_intensity;
-  st_.brake_on = brake;
+  st_.brake_on = d.brake;
   st_.parked = parked_;
   st_.faults = f;
-  st_.fault_text = describe_faults(f, fb_known, d_est);
-  if (!fb) {
-    std::string s = fb_in ? fmt("winch feedback %.2f s old (limit %.2f s): brake set", now - fb_in->stamp, l.feedback_timeout)
-                          : std::string("no winch feedback yet: brake set");
+  st_.fault_text = describe_faults(f, in.newest, in.depth);
+  if (!in.fresh) {
+    std::string s = in.newest ? fmt("winch feedback %.2f s old (limit %.2f s): brake set", now - in.newest->stamp,
+                                    l.feedback_timeout)
+                              : std::string("no winch feedback yet: brake set");
     st_.fault_text = st_.fault_text.empty() ? s : s + "; " + st_.fault_text;
   }
   if (!rejected_.empty()) st_.fault_text += (st_.fault_text.empty() ? "" : "; ") + rejected_;
-  return d;
 }
 
 }  // namespace dockline::winch_controller

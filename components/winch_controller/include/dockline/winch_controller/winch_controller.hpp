@@ -174,6 +174,29 @@ class WinchController {
   struct Hist {
     double t, payout, heave_int;
   };
+  // What one step works from.
+  struct Inputs {
+    const Feedback* fresh = nullptr;   // the feedback if within feedback_timeout
+    const Feedback* newest = nullptr;  // the newest, fresh or not (for the texts)
+    double pressure_age = 0;           // [s]
+    bool stale = true;                 // pressure older than pressure_timeout
+    double depth = 0;                  // [m] estimate_depth()
+  };
+  // The steps of step(), in order.
+  double loop_dt(double now);
+  Inputs read_inputs(double now, const std::optional<Feedback>& fb, const std::optional<DepthSample>& depth);
+  void take_feedback(const std::optional<Feedback>& fb);
+  uint32_t check_faults(double now, const Inputs& in);
+  void check_kill_switch(const Feedback& fb);
+  void confirm_load(double now, const Feedback& fb);   // overload and slack
+  void confirm_latch(double now, const Feedback& fb);
+  void auto_retrieve();
+  double depth_hold_speed(double dt, const Inputs& in);
+  double park_speed(const Inputs& in, bool& brake);    // sets brake once parked
+  void limit_speed(double v, uint32_t faults, const Inputs& in, double dt);  // -> v_cmd_
+  void report_fault_changes(uint32_t faults, const Inputs& in);
+  Drive drive_outputs(bool brake) const;
+  void update_status(double now, const Inputs& in, uint32_t faults, const Drive& d);
   double estimate_depth();
   void enter(Mode m);
   std::string describe_faults(uint32_t f, const Feedback* fb, double d_est) const;
