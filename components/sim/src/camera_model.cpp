@@ -322,104 +322,87 @@ std::shared_ptr<const CameraModel::NoiseTiles> CameraModel::noise_tiles(double s
   return noise_;
 }
 
-void CameraModel::render(const CameraScene& s, uint64_t frame, cv::Mat& out, bool bayer) const {
-  const int W = in_.width, H = in_.height;
-  if (bayer && ((W | H) & 1))
-    throw std::invalid_argument("CameraModel::render: Bayer needs an even image size");
-  const CameraEnv& env = s.env;
-  const double c = std::max(0.0, env.attenuation);
-  const double ambient = std::max(0.0, env.ambient);
-  const double led = std::max(0.0, env.led_intensity);
-  const double gain_lin = std::pow(10.0, env.gain_db / 20.0);
-  const double gain = 255.0 * std::max(0.0, env.exposure_s) / 0.01 * gain_lin;  // DN per relative unit
-  const double depth = std::max(0.0, s.camera_depth);
-  const double fx = in_.K(0, 0);
-  const Eigen::Vector3d up = s.up_cam.norm() > 1e-9 ? s.up_cam.normalized() : Eigen::Vector3d(0, -1, 0);
-  const double veil = 0.6 * std::max(0.0, env.backscatter);
-  const double kd = 0.25 * c + 0.02;  // diffuse attenuation of daylight [1/m]
+// The frame's light, exposure and heading: the brightness model of camera_model.hpp.
+struct CameraModel::Optics {
+  Optics(const CameraScene& s, double focal)
+      : env(s.env),
+        c(std::max(0.0, env.attenuation)),
+        ambient(std::max(0.0, env.ambient)),
+        led(std::max(0.0, env.led_intensity)),
+        gain_lin(std::pow(10.0, env.gain_db / 20.0)),
+        gain(255.0 * std::max(0.0, env.exposure_s) / 0.01 * gain_lin),
+        depth(std::max(0.0, s.camera_depth)),
+        fx(focal),
+        up(s.up_cam.norm() > 1e-9 ? s.up_cam.normalized() : Eigen::Vector3d(0, -1, 0)),
+        veil(0.6 * std::max(0.0, env.backscatter)),
+        kd(0.25 * c + 0.02),
+        slope(0.7 / (1 + 0.5 * c)) {
+    fwd = Eigen::Vector3d::UnitZ() - up * up.z();
+    fwd = fwd.norm() > 1e-6 ? fwd.normalized() : any_perpendicular(up);
+    right = fwd.cross(up);
+  }
+  const CameraEnv& env;
+  const double c;         // beam attenuation [1/m]
+  const double ambient, led;
+  const double gain_lin;  // gain_db as a factor
+  const double gain;      // DN per relative unit
+  const double depth;     // [m] of the camera
+  const double fx;        // [px]
+  const Eigen::Vector3d up;
+  const double veil;      // backscatter's share of the water colour
+  const double kd;        // diffuse attenuation of daylight [1/m]
+  // Scattering makes the light field more diffuse: a weaker up/down gradient.
+  const double slope;
+  Eigen::Vector3d fwd, right;  // the camera's heading: forward and right in the horizontal plane
 
   // Daylight at a point of the camera frame (deeper = darker).
-  auto daylight = [&](const Eigen::Vector3d& p) {
+  double daylight(const Eigen::Vector3d& p) const {
     return ambient * std::exp(std::clamp(kd * p.dot(up), -50.0, std::log(3.0)));
-  };
+  }
   // Light scattered into a ray by the water in front of an object (its veiling colour).
-  // (Scattering makes the light field more diffuse: a weaker up/down gradient.)
-  const double slope = 0.7 / (1 + 0.5 * c);
-  auto water_path = [&](double su) { return kWater * (ambient * std::max(0.1, 0.8 + slope * su) + veil); };
+  Rgb water_path(double su) const { return kWater * (ambient * std::max(0.1, 0.8 + slope * su) + veil); }
   // What the camera sees of an object of radiance L at p: contrast falls to the water.
-  auto seen = [&](const Rgb& L, const Eigen::Vector3d& p) {
+  Rgb seen(const Rgb& L, const Eigen::Vector3d& p) const {
     const double d = p.norm();
     const double t = std::exp(-c * d);
     return (L * t + water_path(p.normalized().dot(up)) * (1 - t)) * gain;
-  };
-  auto blur_px = [&](double d) { return fx * std::max(0.0, env.forward_scatter) * c * d; };
-
-  // 1. Water background on the coarse grid, upsampled with cv::resize.
-  {
-    cv::Mat lo(lo_h_, lo_w_, bayer ? CV_8UC4 : CV_8UC1);
-    const float ux = float(up.x()), uy = float(up.y()), uz = float(up.z());
-    const float fdepth = float(depth), fc = float(c), fa = float(ambient), fveil = float(veil),
-                fslope = float(slope);
-    for (int j = 0; j < lo_h_; ++j) {
-      const cv::Vec3f* r = lo_rays_.ptr<cv::Vec3f>(j);
-      uint8_t* o = lo.ptr<uint8_t>(j);
-      for (int i = 0; i < lo_w_; ++i) {
-        const float su = r[i][0] * ux + r[i][1] * uy + r[i][2] * uz;
-        const float w = fa * std::max(0.1f, 0.8f + fslope * su) + fveil;
-        Rgb col = kWater * w;
-        if (su > 0.02f) {  // the surface: Snell's window (bright sky) or internal reflection
-          const float ts = std::exp(-fc * fdepth / su);
-          const float snell = std::clamp((su - 0.62f) / 0.08f, 0.f, 1.f);
-          col = col * (1 - ts) + kSurface * (fa * (1.2f + 1.8f * snell) * ts);
-        }
-        col = col * gain;
-        if (bayer) {
-          o[4 * i + 0] = cv::saturate_cast<uint8_t>(col[0]);
-          o[4 * i + 1] = o[4 * i + 2] = cv::saturate_cast<uint8_t>(col[1]);
-          o[4 * i + 3] = cv::saturate_cast<uint8_t>(col[2]);
-        } else {
-          o[i] = cv::saturate_cast<uint8_t>(luminance(col));
-        }
-      }
-    }
-    if (!bayer) {
-      cv::resize(lo, out, cv::Size(W, H), 0, 0, cv::INTER_LINEAR);
-    } else {
-      // Half-resolution (R, G, G, B) pixels are the mosaic's 2x2 cells: (R, G) pairs are
-      // the even rows, (G, B) pairs the odd rows.
-      thread_local cv::Mat half;
-      cv::resize(lo, half, cv::Size(W / 2, H / 2), 0, 0, cv::INTER_LINEAR);
-      out.create(H, W, CV_8UC1);
-      const cv::Mat src(H / 2, W / 2, CV_16UC2, half.data, half.step);
-      cv::Mat dst[2] = {cv::Mat(H / 2, W / 2, CV_16UC1, out.data, out.step * 2),
-                        cv::Mat(H / 2, W / 2, CV_16UC1, out.data + out.step, out.step * 2)};
-      const int from_to[4] = {0, 0, 1, 1};
-      cv::mixChannels(&src, 1, dst, 2, from_to, 2);
-    }
   }
-  Target tgt{out, bayer};
-  const cv::Rect image(0, 0, W, H);
+  // Forward-scattering blur of an object d metres away [px].
+  double blur_px(double d) const { return fx * std::max(0.0, env.forward_scatter) * c * d; }
+};
 
-  // Helpers drawing into the frame. Each builds its coverage maps only over its ROI.
-  auto to_px = [&](const Eigen::Vector3d& p, cv::Point2f& q) {
+namespace {
+
+// Forward-scattering blur. Wide kernels as three box filters (cost independent of size).
+void soften(cv::Mat& m, double sigma) {
+  if (sigma < 0.5) return;
+  if (sigma < 3) {
+    cv::GaussianBlur(m, m, cv::Size(0, 0), sigma);
+    return;
+  }
+  const int w = int(std::lround(std::sqrt(4 * sigma * sigma + 1))) | 1;  // 3 passes: var = (w² - 1) / 4
+  for (int i = 0; i < 3; ++i) cv::blur(m, m, cv::Size(w, w), cv::Point(-1, -1), cv::BORDER_CONSTANT);
+}
+
+}  // namespace
+
+// The frame being drawn and the primitives objects are drawn with. Each builds its
+// coverage maps only over its ROI.
+struct CameraModel::Canvas {
+  const CameraModel& cam;
+  const Optics& op;
+  Target tgt;
+  cv::Rect image;
+
+  bool to_px(const Eigen::Vector3d& p, cv::Point2f& q) const {
+    const int W = image.width, H = image.height;
     cv::Point2d d;
-    if (p.z() < kNear || !project(p, d)) return false;
+    if (p.z() < kNear || !cam.project(p, d)) return false;
     q = cv::Point2f(float(std::clamp(d.x, -4.0 * W, 5.0 * W)), float(std::clamp(d.y, -4.0 * H, 5.0 * H)));
     return true;
-  };
-  // Forward-scattering blur. Wide kernels as three box filters (cost independent of size).
-  auto soften = [](cv::Mat& m, double sigma) {
-    if (sigma < 0.5) return;
-    if (sigma < 3) {
-      cv::GaussianBlur(m, m, cv::Size(0, 0), sigma);
-      return;
-    }
-    const int w = int(std::lround(std::sqrt(4 * sigma * sigma + 1))) | 1;  // 3 passes: var = (w² - 1) / 4
-    for (int i = 0; i < 3; ++i) cv::blur(m, m, cv::Size(w, w), cv::Point(-1, -1), cv::BORDER_CONSTANT);
-  };
+  }
   // A solid cylinder from a to b (camera frame) of radius rad, flat colour L, opacity op.
-  auto draw_cylinder = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b, double rad, const Rgb& L,
-                           double op) {
+  void cylinder(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double rad, const Rgb& L, double opacity) {
     const Eigen::Vector3d ax = (b - a).normalized();
     const Eigen::Vector3d e1 = any_perpendicular(ax), e2 = ax.cross(e1);
     std::vector<cv::Point2f> pts;
@@ -431,7 +414,7 @@ void CameraModel::render(const CameraScene& s, uint64_t frame, cv::Mat& out, boo
         pts.push_back(q);
       }
     const Eigen::Vector3d mid = (a + b) / 2;
-    const double sig = blur_px(mid.norm());
+    const double sig = op.blur_px(mid.norm());
     const int pad = int(std::ceil(3 * sig)) + 2;
     std::vector<cv::Point2f> hull;
     cv::convexHull(pts, hull);
@@ -441,190 +424,267 @@ void CameraModel::render(const CameraScene& s, uint64_t frame, cv::Mat& out, boo
     std::vector<cv::Point> poly;
     for (const auto& q : hull)
       poly.emplace_back(int(std::lround((q.x - r.x) * 16)), int(std::lround((q.y - r.y) * 16)));
-    cv::fillConvexPoly(alpha, poly, cv::Scalar(255 * std::clamp(op, 0.0, 1.0)), cv::LINE_AA, 4);
+    cv::fillConvexPoly(alpha, poly, cv::Scalar(255 * std::clamp(opacity, 0.0, 1.0)), cv::LINE_AA, 4);
     soften(alpha, sig);
-    const Rgb col = seen(L, mid);
+    const Rgb col = op.seen(L, mid);
     blend(tgt, r, alpha, nullptr, col, col);
-  };
+  }
   // Separable Gaussian light of peak A (DN) and sigma sg (px) at q, colour col.
-  auto draw_glow = [&](const cv::Point2f& q, double A, double sg, const Rgb& col) {
-    if (A * gain <= 0.5 || sg <= 0) return;
-    const double rad = sg * std::sqrt(2 * std::log(A * gain / 0.5));
+  void glow(const cv::Point2f& q, double A, double sg, const Rgb& col) {
+    if (A * op.gain <= 0.5 || sg <= 0) return;
+    const double rad = sg * std::sqrt(2 * std::log(A * op.gain / 0.5));
     const cv::Rect r =
         cv::Rect(int(std::floor(q.x - rad)), int(std::floor(q.y - rad)), int(2 * rad + 2), int(2 * rad + 2)) &
         image;
     if (r.empty()) return;
-    add_glow(tgt, r, gauss(r.width, r.x, q.x, sg), gauss(r.height, r.y, q.y, sg), col * (A * gain));
-  };
+    add_glow(tgt, r, gauss(r.width, r.x, q.x, sg), gauss(r.height, r.y, q.y, sg), col * (A * op.gain));
+  }
+};
 
-  // 2. Objects, far to near.
+// Objects with their distance from the camera, drawn far to near (painter's algorithm).
+struct CameraModel::DrawList {
   std::vector<std::pair<double, std::function<void()>>> items;
-  const Eigen::Isometry3d& T = s.T_cam_comp;
-  const DockGeometry& g = geom_;
+  void add(double distance, std::function<void()> draw) { items.emplace_back(distance, std::move(draw)); }
+  void draw_far_to_near() {
+    std::stable_sort(items.begin(), items.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+    for (auto& it : items) it.second();
+  }
+};
 
-  // The camera's heading: forward and right in the horizontal plane.
-  Eigen::Vector3d fwd = Eigen::Vector3d::UnitZ() - up * up.z();
-  fwd = fwd.norm() > 1e-6 ? fwd.normalized() : any_perpendicular(up);
-  const Eigen::Vector3d right = fwd.cross(up);
+void CameraModel::render(const CameraScene& s, uint64_t frame, cv::Mat& out, bool bayer) const {
+  const int W = in_.width, H = in_.height;
+  if (bayer && ((W | H) & 1))
+    throw std::invalid_argument("CameraModel::render: Bayer needs an even image size");
+  const Optics op(s, in_.K(0, 0));
+  draw_water(op, out, bayer);
+  Canvas canvas{*this, op, Target{out, bayer}, cv::Rect(0, 0, W, H)};
+  DrawList objects;
+  queue_sun_glints(frame, op, canvas, objects);
+  queue_floaters(s, op, canvas, objects);
+  queue_buoy(s, op, canvas, objects);
+  queue_component(s, op, canvas, objects);
+  queue_led_halo(s, op, canvas, objects);
+  objects.draw_far_to_near();
+  add_sensor_noise(op, frame, out);
+}
 
-  // Sun glints: sunlight reflected by wave facets near the surface, fixed in directions
-  // relative to the camera's heading, wandering and flickering with the waves.
-  if (env.sun_glints > 0 && ambient > 0) {
-    const double s_lo = std::max(0.05, depth / 10.0), s_hi = 0.7;
-    for (int i = 0; i < env.sun_glints && s_lo < s_hi; ++i) {
-      Rng base(seed_, 0x611A7, uint64_t(i));
-      Rng now(seed_ ^ 0x5EA5, frame, uint64_t(i));
-      const double az = base.uniform(-0.8, 0.8) + now.uniform(-0.01, 0.01);
-      const double su = std::clamp(base.uniform(s_lo, s_hi) + now.uniform(-0.005, 0.005), s_lo, s_hi);
-      const double size = base.uniform(0.03, 0.08);  // [m] on the surface
-      const double flicker = now.uniform(0.5, 1.0);
-      const double cu = std::sqrt(1 - su * su);
-      const Eigen::Vector3d ray = cu * (std::cos(az) * fwd + std::sin(az) * right) + su * up;
-      const Eigen::Vector3d p = ray * (depth / su);
-      cv::Point2f q;
-      if (!to_px(p, q)) continue;
-      const double d = p.norm();
-      // On the surface: behind everything under it, floaters included.
-      items.emplace_back(1e6 + d, [&, p, q, d, size, flicker] {
-        const double sg = std::hypot(fx * size / p.z(), blur_px(d));
-        draw_glow(q, 6.0 * ambient * flicker * std::exp(-c * d), sg, kLed);
-      });
+// Water background on the coarse grid, upsampled with cv::resize to mono or the mosaic.
+void CameraModel::draw_water(const Optics& op, cv::Mat& out, bool bayer) const {
+  const int W = in_.width, H = in_.height;
+  cv::Mat lo(lo_h_, lo_w_, bayer ? CV_8UC4 : CV_8UC1);
+  const float ux = float(op.up.x()), uy = float(op.up.y()), uz = float(op.up.z());
+  const float fdepth = float(op.depth), fc = float(op.c), fa = float(op.ambient), fveil = float(op.veil),
+              fslope = float(op.slope);
+  for (int j = 0; j < lo_h_; ++j) {
+    const cv::Vec3f* r = lo_rays_.ptr<cv::Vec3f>(j);
+    uint8_t* o = lo.ptr<uint8_t>(j);
+    for (int i = 0; i < lo_w_; ++i) {
+      const float su = r[i][0] * ux + r[i][1] * uy + r[i][2] * uz;
+      const float w = fa * std::max(0.1f, 0.8f + fslope * su) + fveil;
+      Rgb col = kWater * w;
+      if (su > 0.02f) {  // the surface: Snell's window (bright sky) or internal reflection
+        const float ts = std::exp(-fc * fdepth / su);
+        const float snell = std::clamp((su - 0.62f) / 0.08f, 0.f, 1.f);
+        col = col * (1 - ts) + kSurface * (fa * (1.2f + 1.8f * snell) * ts);
+      }
+      col = col * op.gain;
+      if (bayer) {
+        o[4 * i + 0] = cv::saturate_cast<uint8_t>(col[0]);
+        o[4 * i + 1] = o[4 * i + 2] = cv::saturate_cast<uint8_t>(col[1]);
+        o[4 * i + 3] = cv::saturate_cast<uint8_t>(col[2]);
+      } else {
+        o[i] = cv::saturate_cast<uint8_t>(luminance(col));
+      }
     }
   }
+  if (!bayer) {
+    cv::resize(lo, out, cv::Size(W, H), 0, 0, cv::INTER_LINEAR);
+  } else {
+    // Half-resolution (R, G, G, B) pixels are the mosaic's 2x2 cells: (R, G) pairs are
+    // the even rows, (G, B) pairs the odd rows.
+    thread_local cv::Mat half;
+    cv::resize(lo, half, cv::Size(W / 2, H / 2), 0, 0, cv::INTER_LINEAR);
+    out.create(H, W, CV_8UC1);
+    const cv::Mat src(H / 2, W / 2, CV_16UC2, half.data, half.step);
+    cv::Mat dst[2] = {cv::Mat(H / 2, W / 2, CV_16UC1, out.data, out.step * 2),
+                      cv::Mat(H / 2, W / 2, CV_16UC1, out.data + out.step, out.step * 2)};
+    const int from_to[4] = {0, 0, 1, 1};
+    cv::mixChannels(&src, 1, dst, 2, from_to, 2);
+  }
+}
 
-  // Floaters of the surface platform.
-  const Eigen::Vector3d floater_axis =
-      s.floater_axis_cam.norm() > 1e-9 ? s.floater_axis_cam.normalized() : right;
+// Sun glints: sunlight reflected by wave facets near the surface, fixed in directions
+// relative to the camera's heading, wandering and flickering with the waves.
+void CameraModel::queue_sun_glints(uint64_t frame, const Optics& op, Canvas& canvas, DrawList& objects) const {
+  if (!(op.env.sun_glints > 0 && op.ambient > 0)) return;
+  const double s_lo = std::max(0.05, op.depth / 10.0), s_hi = 0.7;
+  for (int i = 0; i < op.env.sun_glints && s_lo < s_hi; ++i) {
+    // Where a glint is comes from the seed, how it moves from the frame.
+    Rng base(seed_, 0x611A7, uint64_t(i));
+    Rng now(seed_ ^ 0x5EA5, frame, uint64_t(i));
+    const double az = base.uniform(-0.8, 0.8) + now.uniform(-0.01, 0.01);
+    const double su = std::clamp(base.uniform(s_lo, s_hi) + now.uniform(-0.005, 0.005), s_lo, s_hi);
+    const double size = base.uniform(0.03, 0.08);  // [m] on the surface
+    const double flicker = now.uniform(0.5, 1.0);
+    const double cu = std::sqrt(1 - su * su);
+    const Eigen::Vector3d ray = cu * (std::cos(az) * op.fwd + std::sin(az) * op.right) + su * op.up;
+    const Eigen::Vector3d p = ray * (op.depth / su);
+    cv::Point2f q;
+    if (!canvas.to_px(p, q)) continue;
+    const double d = p.norm();
+    // On the surface: behind everything under it, floaters included.
+    objects.add(1e6 + d, [&op, &canvas, p, q, d, size, flicker] {
+      const double sg = std::hypot(op.fx * size / p.z(), op.blur_px(d));
+      canvas.glow(q, 6.0 * op.ambient * flicker * std::exp(-op.c * d), sg, kLed);
+    });
+  }
+}
+
+// Floaters of the surface platform.
+void CameraModel::queue_floaters(const CameraScene& s, const Optics& op, Canvas& canvas, DrawList& objects) const {
+  const Eigen::Vector3d floater_axis = s.floater_axis_cam.norm() > 1e-9 ? s.floater_axis_cam.normalized() : op.right;
   for (const Eigen::Vector3d& f : s.floaters) {
     const Eigen::Vector3d ax = floater_axis;
-    items.emplace_back(f.norm(), [&, f, ax] {
-      const double su = f.normalized().dot(up);  // looking up sees the shaded underside
-      const double L = std::clamp(s.floater_albedo, 0.0, 1.0) * daylight(f) * (0.2 + std::max(0.0, 0.5 - su));
-      draw_cylinder(f - ax * (g.platform_length / 2), f + ax * (g.platform_length / 2),
-                    g.floater_diameter / 2, kWhite * L, 1.0);
+    objects.add(f.norm(), [this, &s, &op, &canvas, f, ax] {
+      const DockGeometry& g = geom_;
+      const double su = f.normalized().dot(op.up);  // looking up sees the shaded underside
+      const double L = std::clamp(s.floater_albedo, 0.0, 1.0) * op.daylight(f) * (0.2 + std::max(0.0, 0.5 - su));
+      canvas.cylinder(f - ax * (g.platform_length / 2), f + ax * (g.platform_length / 2), g.floater_diameter / 2,
+                      kWhite * L, 1.0);
     });
   }
+}
 
-  // The white buoy above the component, lit from above.
-  {
-    const Eigen::Vector3d b = T * Eigen::Vector3d(0, 0, g.buoy_z);
-    items.emplace_back(b.norm(), [&, b] {
-      cv::Point2f q;
-      if (!to_px(b, q)) return;
-      const double R = fx * (g.buoy_diameter / 2) / b.z();
-      const double sig = blur_px(b.norm());
-      const double ext = R + 3 * sig + 2;
-      const cv::Rect r = cv::Rect(int(std::floor(q.x - ext)), int(std::floor(q.y - ext)), int(2 * ext + 2),
-                                  int(2 * ext + 2)) &
-                         image;
-      if (r.empty()) return;
-      cv::Mat alpha(r.size(), CV_8UC1), shade(r.size(), CV_8UC1);
-      for (int y = 0; y < r.height; ++y) {
-        uint8_t* a = alpha.ptr<uint8_t>(y);
-        uint8_t* sh = shade.ptr<uint8_t>(y);
-        for (int x = 0; x < r.width; ++x) {
-          const double nx = (r.x + x - q.x) / R, ny = (r.y + y - q.y) / R;
-          const double rr = nx * nx + ny * ny;
-          const double cov = std::clamp(R * (1 - std::sqrt(rr)) + 0.5, 0.0, 1.0);
-          const double nz = -std::sqrt(std::max(0.0, 1 - rr));
-          const double lit = std::max(0.0, nx * up.x() + ny * up.y() + nz * up.z());
-          a[x] = uint8_t(255 * cov + 0.5);
-          sh[x] = uint8_t(255 * cov * lit + 0.5);
-        }
-      }
-      soften(alpha, sig);
-      soften(shade, sig);
-      const double E = daylight(b);
-      // Diffuse light all round, and the downwelling light on its top.
-      blend(tgt, r, alpha, &shade, seen(kWhite * (1.0 * E), b), seen(kWhite * (3.5 * E), b));
-    });
-  }
+// The white buoy above the component, lit from above.
+void CameraModel::queue_buoy(const CameraScene& s, const Optics& op, Canvas& canvas, DrawList& objects) const {
+  const Eigen::Vector3d b = s.T_cam_comp * Eigen::Vector3d(0, 0, geom_.buoy_z);
+  objects.add(b.norm(), [this, &op, &canvas, b] { draw_buoy(b, op, canvas); });
+}
 
-  // The docking component: LED-lit clear enclosure, electromagnet, backlit markers.
-  const Eigen::Vector3d led_p = T * Eigen::Vector3d(0, 0, g.led_z);
-  items.emplace_back(T.translation().norm(), [&] {
-    const Eigen::Vector3d o = T.translation();
-    const double E = daylight(o);
-    const double h = g.enclosure_height / 2;
-    draw_cylinder(T * Eigen::Vector3d(0, 0, -h), T * Eigen::Vector3d(0, 0, h), g.enclosure_diameter / 2,
-                  kLed * (1.4 * led) + kWhite * (0.3 * E), std::min(0.9, 0.3 + 0.6 * led));
-    if (g.magnet_z > h)
-      draw_cylinder(T * Eigen::Vector3d(0, 0, h), T * Eigen::Vector3d(0, 0, g.magnet_z), 0.05,
-                    kWhite * (0.08 * E), 1.0);
-
-    const double plate_scale = g.plate_size / g.marker_size;
-    for (int m = 0; m < 4; ++m) {
-      const Eigen::Vector3d n = T.linear() * g.marker_normal(m);
-      const Eigen::Vector3d mc =
-          T * (g.marker_normal(m) * g.marker_standoff + Eigen::Vector3d(0, 0, g.marker_z));
-      if (n.dot(mc) >= 0) continue;  // faces away
-      std::vector<cv::Point2f> dst(4);
-      bool ok = true;
-      for (int k = 0; k < 4; ++k) ok = ok && to_px(T * g.marker_corner(m, k), dst[k]);
-      if (!ok) continue;
-      double side = 0;
-      for (int k = 0; k < 4; ++k) side = std::max(side, double(cv::norm(dst[k] - dst[(k + 1) % 4])));
-      side *= plate_scale;
-      size_t lvl = 0;
-      while (lvl + 1 < plate_alpha_.size() && plate_alpha_[lvl + 1].cols >= side) ++lvl;
-      const int S = plate_alpha_[lvl].cols;
-      const float a = S / 8.f - 0.5f, b = 7 * S / 8.f - 0.5f;  // pattern corners in the texture
-      const std::vector<cv::Point2f> src{{a, a}, {b, a}, {b, b}, {a, b}};
-      const cv::Matx33d Hm = cv::getPerspectiveTransform(src, dst);
-      std::vector<cv::Point2f> plate;
-      const float e0 = -0.5f, e1 = S - 0.5f;
-      cv::perspectiveTransform(std::vector<cv::Point2f>{{e0, e0}, {e1, e0}, {e1, e1}, {e0, e1}}, plate, Hm);
-      const double sig = blur_px(mc.norm());
-      const int pad = int(std::ceil(3 * sig)) + 2;
-      const cv::Rect r = (cv::boundingRect(plate) + cv::Size(2 * pad, 2 * pad) - cv::Point(pad, pad)) & image;
-      if (r.empty()) continue;
-      const cv::Matx33d M = cv::Matx33d(1, 0, -r.x, 0, 1, -r.y, 0, 0, 1) * Hm;
-      cv::Mat alpha, tex;
-      cv::warpPerspective(plate_alpha_[lvl], alpha, M, r.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, 0);
-      cv::warpPerspective(marker_tex_[m][lvl], tex, M, r.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, 0);
-      soften(alpha, sig);
-      soften(tex, sig);
-      // Backlight through the white ABS plus daylight on it; the black print blocks both.
-      const Rgb white = kWhite * (0.6 * led + 0.8 * E), black = kWhite * (0.04 * E + 0.01 * led);
-      blend(tgt, r, alpha, &tex, seen(black, mc), seen(white, mc));
+void CameraModel::draw_buoy(const Eigen::Vector3d& b, const Optics& op, Canvas& canvas) const {
+  const Eigen::Vector3d& up = op.up;
+  cv::Point2f q;
+  if (!canvas.to_px(b, q)) return;
+  const double R = op.fx * (geom_.buoy_diameter / 2) / b.z();
+  const double sig = op.blur_px(b.norm());
+  const double ext = R + 3 * sig + 2;
+  const cv::Rect r =
+      cv::Rect(int(std::floor(q.x - ext)), int(std::floor(q.y - ext)), int(2 * ext + 2), int(2 * ext + 2)) &
+      canvas.image;
+  if (r.empty()) return;
+  cv::Mat alpha(r.size(), CV_8UC1), shade(r.size(), CV_8UC1);
+  for (int y = 0; y < r.height; ++y) {
+    uint8_t* a = alpha.ptr<uint8_t>(y);
+    uint8_t* sh = shade.ptr<uint8_t>(y);
+    for (int x = 0; x < r.width; ++x) {
+      const double nx = (r.x + x - q.x) / R, ny = (r.y + y - q.y) / R;
+      const double rr = nx * nx + ny * ny;
+      const double cov = std::clamp(R * (1 - std::sqrt(rr)) + 0.5, 0.0, 1.0);
+      const double nz = -std::sqrt(std::max(0.0, 1 - rr));
+      const double lit = std::max(0.0, nx * up.x() + ny * up.y() + nz * up.z());
+      a[x] = uint8_t(255 * cov + 0.5);
+      sh[x] = uint8_t(255 * cov * lit + 0.5);
     }
+  }
+  soften(alpha, sig);
+  soften(shade, sig);
+  const double E = op.daylight(b);
+  // Diffuse light all round, and the downwelling light on its top.
+  blend(canvas.tgt, r, alpha, &shade, op.seen(kWhite * (1.0 * E), b), op.seen(kWhite * (3.5 * E), b));
+}
+
+// The docking component: LED-lit clear enclosure, electromagnet, backlit markers.
+void CameraModel::queue_component(const CameraScene& s, const Optics& op, Canvas& canvas, DrawList& objects) const {
+  objects.add(s.T_cam_comp.translation().norm(), [this, &s, &op, &canvas] { draw_component(s, op, canvas); });
+}
+
+void CameraModel::draw_component(const CameraScene& s, const Optics& op, Canvas& canvas) const {
+  const Eigen::Isometry3d& T = s.T_cam_comp;
+  const DockGeometry& g = geom_;
+  const Eigen::Vector3d o = T.translation();
+  const double E = op.daylight(o);
+  const double h = g.enclosure_height / 2;
+  canvas.cylinder(T * Eigen::Vector3d(0, 0, -h), T * Eigen::Vector3d(0, 0, h), g.enclosure_diameter / 2,
+                  kLed * (1.4 * op.led) + kWhite * (0.3 * E), std::min(0.9, 0.3 + 0.6 * op.led));
+  if (g.magnet_z > h)
+    canvas.cylinder(T * Eigen::Vector3d(0, 0, h), T * Eigen::Vector3d(0, 0, g.magnet_z), 0.05, kWhite * (0.08 * E),
+                    1.0);
+  for (int m = 0; m < 4; ++m) draw_marker(s, m, E, op, canvas);
+}
+
+// Marker m's plate: its texture at the mip level nearest its size, warped into place.
+void CameraModel::draw_marker(const CameraScene& s, int m, double E, const Optics& op, Canvas& canvas) const {
+  const Eigen::Isometry3d& T = s.T_cam_comp;
+  const DockGeometry& g = geom_;
+  const double plate_scale = g.plate_size / g.marker_size;
+  const Eigen::Vector3d n = T.linear() * g.marker_normal(m);
+  const Eigen::Vector3d mc = T * (g.marker_normal(m) * g.marker_standoff + Eigen::Vector3d(0, 0, g.marker_z));
+  if (n.dot(mc) >= 0) return;  // faces away
+  std::vector<cv::Point2f> dst(4);
+  bool ok = true;
+  for (int k = 0; k < 4; ++k) ok = ok && canvas.to_px(T * g.marker_corner(m, k), dst[k]);
+  if (!ok) return;
+  double side = 0;
+  for (int k = 0; k < 4; ++k) side = std::max(side, double(cv::norm(dst[k] - dst[(k + 1) % 4])));
+  side *= plate_scale;
+  size_t lvl = 0;
+  while (lvl + 1 < plate_alpha_.size() && plate_alpha_[lvl + 1].cols >= side) ++lvl;
+  const int S = plate_alpha_[lvl].cols;
+  const float a = S / 8.f - 0.5f, b = 7 * S / 8.f - 0.5f;  // pattern corners in the texture
+  const std::vector<cv::Point2f> src{{a, a}, {b, a}, {b, b}, {a, b}};
+  const cv::Matx33d Hm = cv::getPerspectiveTransform(src, dst);
+  std::vector<cv::Point2f> plate;
+  const float e0 = -0.5f, e1 = S - 0.5f;
+  cv::perspectiveTransform(std::vector<cv::Point2f>{{e0, e0}, {e1, e0}, {e1, e1}, {e0, e1}}, plate, Hm);
+  const double sig = op.blur_px(mc.norm());
+  const int pad = int(std::ceil(3 * sig)) + 2;
+  const cv::Rect r = (cv::boundingRect(plate) + cv::Size(2 * pad, 2 * pad) - cv::Point(pad, pad)) & canvas.image;
+  if (r.empty()) return;
+  const cv::Matx33d M = cv::Matx33d(1, 0, -r.x, 0, 1, -r.y, 0, 0, 1) * Hm;
+  cv::Mat alpha, tex;
+  cv::warpPerspective(plate_alpha_[lvl], alpha, M, r.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, 0);
+  cv::warpPerspective(marker_tex_[m][lvl], tex, M, r.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, 0);
+  soften(alpha, sig);
+  soften(tex, sig);
+  // Backlight through the white ABS plus daylight on it; the black print blocks both.
+  const Rgb white = kWhite * (0.6 * op.led + 0.8 * E), black = kWhite * (0.04 * E + 0.01 * op.led);
+  blend(canvas.tgt, r, alpha, &tex, op.seen(black, mc), op.seen(white, mc));
+}
+
+// LED halo: the LEDs' light scattered (mostly more than once) by the water between; a
+// phenomenological glow that is faint in clear water, grows wider with the optical depth
+// c·d and outlives the direct image, as it is lost to absorption (~0.3 c) rather than c.
+void CameraModel::queue_led_halo(const CameraScene& s, const Optics& op, Canvas& canvas, DrawList& objects) const {
+  if (!(op.led > 0)) return;
+  const Eigen::Vector3d led_p = s.T_cam_comp * Eigen::Vector3d(0, 0, geom_.led_z);
+  objects.add(led_p.norm() - 1e-3, [this, &op, &canvas, led_p] {
+    cv::Point2f q;
+    if (!canvas.to_px(led_p, q)) return;
+    const double d = led_p.norm(), cd = op.c * d;
+    const double spread = 1 + 0.5 * cd;
+    const double A = op.led * 6.0 * std::pow(1 - std::exp(-0.5 * cd), 2) * std::exp(-0.3 * cd) / spread;
+    const double sg = std::hypot(op.fx * 2 * geom_.led_radius * spread / led_p.z(), op.blur_px(d));
+    canvas.glow(q, A, sg, kLed);
   });
+}
 
-  // LED halo: the LEDs' light scattered (mostly more than once) by the water between; a
-  // phenomenological glow that is faint in clear water, grows wider with the optical depth
-  // c·d and outlives the direct image, as it is lost to absorption (~0.3 c) rather than c.
-  if (led > 0) {
-    items.emplace_back(led_p.norm() - 1e-3, [&] {
-      cv::Point2f q;
-      if (!to_px(led_p, q)) return;
-      const double d = led_p.norm(), cd = c * d;
-      const double spread = 1 + 0.5 * cd;
-      const double A = led * 6.0 * std::pow(1 - std::exp(-0.5 * cd), 2) * std::exp(-0.3 * cd) / spread;
-      const double sg = std::hypot(fx * 2 * g.led_radius * spread / led_p.z(), blur_px(d));
-      draw_glow(q, A, sg, kLed);
-    });
-  }
-
-  std::stable_sort(items.begin(), items.end(),
-                   [](const auto& x, const auto& y) { return x.first > y.first; });
-  for (auto& it : items) it.second();
-
-  // 3. Sensor noise: per 512 px block a random window of one of the precomputed tiles;
-  // adding |n| where n > 0 then subtracting |n| where n < 0 is exact with saturation.
-  const double sigma = std::max(0.0, env.noise) * gain_lin;
-  if (sigma > 0.05) {
-    const auto tiles = noise_tiles(sigma);
-    Rng rng(seed_, frame, 0x4015E);
-    for (int y = 0; y < H; y += kNoiseBlock)
-      for (int x = 0; x < W; x += kNoiseBlock) {
-        const int bw = std::min(kNoiseBlock, W - x), bh = std::min(kNoiseBlock, H - y);
-        const int k = rng.below(kNoiseTiles);
-        const cv::Rect win(rng.below(kNoiseTile - bw + 1), rng.below(kNoiseTile - bh + 1), bw, bh);
-        cv::Mat blk = out(cv::Rect(x, y, bw, bh));
-        cv::add(blk, tiles->pos[k](win), blk);
-        cv::subtract(blk, tiles->neg[k](win), blk);
-      }
-  }
+// Sensor noise: per 512 px block a random window of one of the precomputed tiles;
+// adding |n| where n > 0 then subtracting |n| where n < 0 is exact with saturation.
+void CameraModel::add_sensor_noise(const Optics& op, uint64_t frame, cv::Mat& out) const {
+  const int W = in_.width, H = in_.height;
+  const double sigma = std::max(0.0, op.env.noise) * op.gain_lin;
+  if (!(sigma > 0.05)) return;
+  const auto tiles = noise_tiles(sigma);
+  Rng rng(seed_, frame, 0x4015E);
+  for (int y = 0; y < H; y += kNoiseBlock)
+    for (int x = 0; x < W; x += kNoiseBlock) {
+      const int bw = std::min(kNoiseBlock, W - x), bh = std::min(kNoiseBlock, H - y);
+      const int k = rng.below(kNoiseTiles);
+      const cv::Rect win(rng.below(kNoiseTile - bw + 1), rng.below(kNoiseTile - bh + 1), bw, bh);
+      cv::Mat blk = out(cv::Rect(x, y, bw, bh));
+      cv::add(blk, tiles->pos[k](win), blk);
+      cv::subtract(blk, tiles->neg[k](win), blk);
+    }
 }
 
 }  // namespace dockline::sim

@@ -95,6 +95,22 @@ class CameraModel {
   struct NoiseTiles;
   std::shared_ptr<const NoiseTiles> noise_tiles(double sigma) const;
 
+  // The steps of render() (types in camera_model.cpp): the water, then the objects far
+  // to near, then the sensor noise.
+  struct Optics;    // the frame's light, exposure and heading
+  struct Canvas;    // the frame and the drawing primitives
+  struct DrawList;  // objects by distance
+  void draw_water(const Optics& op, cv::Mat& out, bool bayer) const;
+  void queue_sun_glints(uint64_t frame, const Optics& op, Canvas& canvas, DrawList& objects) const;
+  void queue_floaters(const CameraScene& s, const Optics& op, Canvas& canvas, DrawList& objects) const;
+  void queue_buoy(const CameraScene& s, const Optics& op, Canvas& canvas, DrawList& objects) const;
+  void draw_buoy(const Eigen::Vector3d& b, const Optics& op, Canvas& canvas) const;
+  void queue_component(const CameraScene& s, const Optics& op, Canvas& canvas, DrawList& objects) const;
+  void draw_component(const CameraScene& s, const Optics& op, Canvas& canvas) const;
+  void draw_marker(const CameraScene& s, int m, double daylight, const Optics& op, Canvas& canvas) const;
+  void queue_led_halo(const CameraScene& s, const Optics& op, Canvas& canvas, DrawList& objects) const;
+  void add_sensor_noise(const Optics& op, uint64_t frame, cv::Mat& out) const;
+
   CameraIntrinsics in_;
   DockGeometry geom_;
   uint64_t seed_;
