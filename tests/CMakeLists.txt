@@ -99,3 +99,7 @@ dockline_test(int_exceptions integration/test_exceptions.cpp)
 if(TARGET sonar_detector)  # the CLI test runs the product's sonar detector
   add_dependencies(int_exceptions sonar_detector)
 endif()
+
+# The floors (ARCHITECTURE §9): no DDS outside core, the recorder's DDS part, introspection
+# and *_component glue; nothing of the simulator in a vehicle or dock component.
+add_test(NAME layout COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_layout.py ${CMAKE_SOURCE_DIR})

@@ -219,11 +219,13 @@ TEST_CASE("a constructor that throws in a container leaves that component in ERR
 TEST_CASE("dockline param set of a value the sonar detector cannot use fails and the detector lives on",
           "[exceptions][cli]") {
   // The issue's reproduction: median_kernel 4 passes the schema's range, the detector's
-  // rebuild throws (the kernel must be odd).
+  // rebuild throws (the kernel must be odd). The detector needs the vehicle's mounts
+  // (required parameters, config/vehicle.yaml).
   std::string ns = unique("sdns");
   std::string sd = "/" + ns + "/sd";
   Watch w;
-  Child run({dockline_bin(), "run", "sonar_detector::SonarDetector", "--name", "sd", "--ns", ns},
+  Child run({dockline_bin(), "run", "sonar_detector::SonarDetector", "--name", "sd", "--ns", ns, "--params-file",
+             source_dir() + "/config/vehicle.yaml"},
             product_plugin_env());
   REQUIRE(wait_until([&] { return w.in(sd, kActive); }, 30));
   {
