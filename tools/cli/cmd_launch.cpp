@@ -172,10 +172,41 @@ int cmd_run(Args a) {
   return host_components(c.name, std::nullopt, sim, {c});
 }
 
+namespace {
+// A component's parameters as a Markdown table (its README embeds it, tests/readme checks it).
+void print_params_markdown(const ParamSchema& schema) {
+  std::printf("| parameter | type | default | unit | range | description |\n|---|---|---|---|---|---|\n");
+  for (auto& s : schema.specs()) {
+    std::string def = s.default_value ? "`" + to_yaml_text(*s.default_value) + "`" : "required";
+    std::string range;
+    if (s.min || s.max) range = "[" + (s.min ? bound_text(s, *s.min) : "") + ", " + (s.max ? bound_text(s, *s.max) : "") + "]";
+    if (!s.choices.empty()) {
+      for (auto& c : s.choices) range += (range.empty() ? "" : ", ") + c;
+    }
+    std::string desc = s.description + (s.read_only ? " (read-only)" : "");
+    for (auto* t : {&desc, &range}) {
+      std::string esc;
+      for (char ch : *t) esc += ch == '|' ? std::string("\\|") : std::string(1, ch);
+      *t = esc;
+    }
+    std::printf("| `%s` | %s | %s | %s | %s | %s |\n", s.name.c_str(), param_type_name(s.type), def.c_str(),
+                s.unit.c_str(), range.c_str(), desc.c_str());
+  }
+}
+}  // namespace
+
 int cmd_component(Args a) {
   bool verbose = a.flag("-v");
   a.no_more_options();
-  if (a.rest().empty() || a.rest()[0] != "list") throw Error("usage: dockline component list [-v]");
+  if (a.rest().size() == 2 && a.rest()[0] == "params") {
+    Registry::get().load_plugins();
+    const ComponentInfo* info = Registry::get().find(a.rest()[1]);
+    if (!info) throw Error("unknown component type '" + a.rest()[1] + "' (dockline component list)");
+    print_params_markdown(info->schema());
+    return 0;
+  }
+  if (a.rest().empty() || a.rest()[0] != "list")
+    throw Error("usage: dockline component list [-v] | dockline component params TYPE");
   Registry::get().load_plugins();
   for (auto* i : Registry::get().all()) {
     std::printf("%s  %s\n", i->type.c_str(), i->description.c_str());

@@ -20,6 +20,7 @@ running
                                      run one component alone in this process
   container --spec FILE              (used by launch) run the components of a spec
   component list [-v]                registered component types and their parameters
+  component params TYPE              a component's parameters as a Markdown table (READMEs embed it)
 
 introspection (reads the DDS graph directly, no daemon)
   topic list [-v]                    topics with types, writer/reader counts, QoS, hosts
