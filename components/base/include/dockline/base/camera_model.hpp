@@ -1,6 +1,7 @@
 #pragma once
 // The camera model (paper §3.2 eq. 5-6) with OpenCV's plumb_bob distortion, used alike by
-// the camera detector, fusion and the simulator's renderer. Coordinates follow OpenCV and
+// the camera detector and fusion; the simulator's calibration converts to it
+// (sim::CameraIntrinsics::pinhole), while its renderer keeps its own OpenCV-form projection. Coordinates follow OpenCV and
 // sensor_msgs/CameraInfo: pixel centres at integers, optical frame x right, y down,
 // z forward. A calibration refers to the full sensor; for_image() gives the model of an
 // image taken with a hardware ROI and binning.
