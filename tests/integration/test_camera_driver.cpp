@@ -304,6 +304,25 @@ TEST_CASE("the driver starts without a camera and waits in CONFIGURING until it 
   CHECK(drv->wait_exit(10) == 0);
 }
 
+TEST_CASE("a Bayer pixel format is published with its sensor_msgs encoding", "[camera_driver]") {
+  CameraLock lock;
+  FakeCamera cam;
+  for (const auto& [format, encoding] : std::vector<std::pair<std::string, std::string>>{
+           {"BayerRG8", "bayer_rggb8"}, {"BayerBG8", "bayer_bggr8"}, {"BayerGB8", "bayer_gbrg8"}, {"BayerGR8", "bayer_grbg8"}}) {
+    INFO(format);
+    const std::string ns = unique("bayer");
+    Frames frames(ns);
+    auto drv = run_driver(ns, {"pixel_format:=" + format, "width:=320", "height:=240", "frame_rate:=10.0"});
+    REQUIRE(wait_until([&] { return frames.count() >= 2; }, 20));
+    auto img = frames.images().back();
+    CHECK(img.encoding == encoding);
+    CHECK(img.step == 320);  // one byte per pixel
+    CHECK(img.bytes == 320u * 240u);
+    drv->signal(SIGINT);
+    CHECK(drv->wait_exit(10) == 0);
+  }
+}
+
 TEST_CASE("a pixel format the camera does not offer refuses the start and names feature and value", "[camera_driver]") {
   CameraLock lock;
   FakeCamera cam;
@@ -363,6 +382,7 @@ TEST_CASE("bringup/camera_only.launch.yaml runs the driver in its namespace", "[
           {"DOCKLINE_PLUGIN_PATH=" + plugin_dir()});
   REQUIRE(wait_until([&] { return frames.count() >= 2; }, 20));
   CHECK(frames.images().back().exposure == Approx(0.008));  // from config/camera_driver.yaml
+  CHECK(frames.images().back().encoding == "bayer_rggb8");  // BayerRG8, from the same file
   CHECK(l.output().find("/" + ns + "/camera_driver") != std::string::npos);
   l.signal(SIGINT);
   CHECK(l.wait_exit(15) == 0);

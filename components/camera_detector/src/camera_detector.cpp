@@ -17,6 +17,28 @@ cv::Matx33d camera_matrix(const PinholeCamera& c) { return {c.fx, 0, c.cx, 0, c.
 std::vector<double> distortion(const PinholeCamera& c) { return {c.dist.begin(), c.dist.end()}; }
 }  // namespace
 
+int bayer_to_bgr_code(std::string_view enc) {
+  if (enc == "bayer_rggb8") return cv::COLOR_BayerBG2BGR;
+  if (enc == "bayer_bggr8") return cv::COLOR_BayerRG2BGR;
+  if (enc == "bayer_gbrg8") return cv::COLOR_BayerGR2BGR;
+  if (enc == "bayer_grbg8") return cv::COLOR_BayerGB2BGR;
+  return -1;
+}
+
+std::optional<FrameViews> frame_views(const cv::Mat& raw, std::string_view enc) {
+  if (raw.type() != CV_8UC1) return std::nullopt;
+  FrameViews v;
+  if (enc == "mono8") {
+    v.grey = raw;
+    return v;
+  }
+  const int code = bayer_to_bgr_code(enc);
+  if (code < 0) return std::nullopt;
+  cv::cvtColor(raw, v.bgr, code);
+  cv::cvtColor(v.bgr, v.grey, cv::COLOR_BGR2GRAY);
+  return v;
+}
+
 std::vector<LedBlob> detect_leds(const cv::Mat& image, const std::optional<cv::Rect>& roi, const LedParams& p,
                                  const Intrinsics& in) {
   cv::Rect r = roi.value_or(cv::Rect(0, 0, image.cols, image.rows)) & cv::Rect(0, 0, image.cols, image.rows);

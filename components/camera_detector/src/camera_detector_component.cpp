@@ -1,6 +1,7 @@
 // camera_detector::CameraDetector: LEDs (inside the FLS-derived ROI) and ArUco
 // markers with the dock's pose, on every camera frame.
 #include <mutex>
+#include <string>
 
 #include <opencv2/imgproc.hpp>
 
@@ -77,17 +78,28 @@ class CameraDetector : public Component {
     const PinholeCamera cam = in->for_image(win.x0, win.y0, static_cast<int>(im.roi_width),
                                             static_cast<int>(im.roi_height), win.bx, win.by);
     const std::string enc = im.encoding ? im.encoding : "";
-    if (im.data._length < static_cast<uint64_t>(im.step) * im.height || (enc != "mono8" && enc != "bayer_rggb8")) {
+    std::optional<FrameViews> views;
+    std::string why;
+    if (im.data._length < static_cast<uint64_t>(im.step) * im.height || im.step < im.width) {
+      why = "size " + std::to_string(im.data._length) + " bytes is short of step x height";
+    } else {
+      const cv::Mat raw(static_cast<int>(im.height), static_cast<int>(im.width), CV_8UC1, im.data._buffer, im.step);
+      views = frame_views(raw, enc);
+      if (!views) why = "encoding '" + enc + "' is not handled (mono8, bayer_rggb8, bayer_bggr8, bayer_gbrg8, bayer_grbg8)";
+    }
+    if (!why.empty()) {
       ctx_.count_dropped();
-      ctx_.log().warn("frame {} dropped: encoding '{}' or size {} bytes not usable", im.frame_count, enc, im.data._length);
+      ++dropped_;
+      // Every frame would say the same: the first of each reason at warn, the rest at debug.
+      if (why != last_drop_)
+        ctx_.log().warn("frame {} dropped: {} ({} dropped so far)", im.frame_count, why, dropped_);
+      else
+        ctx_.log().debug("frame {} dropped: {} ({} dropped so far)", im.frame_count, why, dropped_);
+      last_drop_ = why;
       return;
     }
-    cv::Mat raw(static_cast<int>(im.height), static_cast<int>(im.width), CV_8UC1, im.data._buffer, im.step);
-    cv::Mat colour, grey = raw;
-    if (enc == "bayer_rggb8") {
-      cv::cvtColor(raw, colour, cv::COLOR_BayerBG2BGR);
-      cv::cvtColor(colour, grey, cv::COLOR_BGR2GRAY);
-    }
+    const cv::Mat& colour = views->bgr;
+    const cv::Mat& grey = views->grey;
     auto& p = ctx_.params();
     // ROI: the FLS-derived window, if fresh.
     std::optional<cv::Rect> window;
@@ -161,6 +173,8 @@ class CameraDetector : public Component {
   std::mutex m_;
   std::optional<Intrinsics> intr_;
   std::shared_ptr<const m::CameraRoi> roi_;
+  uint64_t dropped_ = 0;   // frames (on_frame runs on one executor thread)
+  std::string last_drop_;  // the last reason logged at warn
 };
 
 }  // namespace dockline::camera_detector

@@ -316,7 +316,7 @@ struct CameraModel::Optics {
         ambient(std::max(0.0, env.ambient)),
         led(std::max(0.0, env.led_intensity)),
         gain_lin(std::pow(10.0, env.gain_db / 20.0)),
-        gain(255.0 * std::max(0.0, env.exposure_s) / 0.01 * gain_lin),
+        gain(255.0 * exposure(env) / 0.01 * gain_lin),
         depth(std::max(0.0, s.camera_depth)),
         fx(focal),
         up(s.up_cam.norm() > 1e-9 ? s.up_cam.normalized() : Eigen::Vector3d(0, -1, 0)),
@@ -326,6 +326,13 @@ struct CameraModel::Optics {
     fwd = Eigen::Vector3d::UnitZ() - up * up.z();
     fwd = fwd.norm() > 1e-6 ? fwd.normalized() : any_perpendicular(up);
     right = fwd.cross(up);
+  }
+  // The exposure [s]: as set, or the auto exposure's (the horizontal water at ae_target).
+  static double exposure(const CameraEnv& e) {
+    if (!e.auto_exposure) return std::max(0.0, e.exposure_s);
+    const double water = std::max(1e-3, std::max(0.0, e.ambient) * 0.8 + 0.6 * std::max(0.0, e.backscatter));
+    const double gain_lin = std::pow(10.0, e.gain_db / 20.0);
+    return std::clamp(0.01 * e.ae_target / (water * gain_lin), e.ae_min_s, e.ae_max_s);
   }
   const CameraEnv& env;
   const double c;         // beam attenuation [1/m]
@@ -648,7 +655,7 @@ void CameraModel::queue_led_halo(const CameraScene& s, const Optics& op, Canvas&
     if (!canvas.to_px(led_p, q)) return;
     const double d = led_p.norm(), cd = op.c * d;
     const double spread = 1 + 0.5 * cd;
-    const double A = op.led * 6.0 * std::pow(1 - std::exp(-0.5 * cd), 2) * std::exp(-0.3 * cd) / spread;
+    const double A = op.led * std::max(0.0, op.env.halo) * 6.0 * std::pow(1 - std::exp(-0.5 * cd), 2) * std::exp(-0.3 * cd) / spread;
     const double sg = std::hypot(op.fx * 2 * geom_.led_radius * spread / led_p.z(), op.blur_px(d));
     canvas.glow(q, A, sg, kLed);
   });

@@ -5,6 +5,7 @@
 // Plain types (cv::Mat, Eigen); no DDS.
 #include <memory>
 #include <optional>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -22,6 +23,20 @@ using Intrinsics = PinholeCamera;
 // eq. (6): direction of a pixel (distortion removed first).
 using Direction = CameraAngles;
 Direction pixel_direction(const Intrinsics& in, const cv::Point2d& px);
+
+// A camera frame as the detectors take it: BGR for the HSV test (empty for mono8) and
+// grey for the markers (and for the LEDs when there is no colour).
+struct FrameViews {
+  cv::Mat bgr;
+  cv::Mat grey;
+};
+// The cv::cvtColor code that debayers a sensor_msgs encoding (bayer_rggb8, bayer_bggr8,
+// bayer_gbrg8, bayer_grbg8) to BGR, or -1. OpenCV names a mosaic by its second row's second and
+// third pixels (not by its first two), so bayer_rggb8 is cv::COLOR_BayerBG2BGR.
+int bayer_to_bgr_code(std::string_view encoding);
+// `raw` (CV_8UC1, one byte per pixel) in the encoding `encoding` as the detectors' views:
+// mono8 as grey; bayer_*8 debayered. nullopt: an encoding the detector does not handle.
+std::optional<FrameViews> frame_views(const cv::Mat& raw, std::string_view encoding);
 
 struct LedParams {
   // HSV (OpenCV: H 0..180). Saturated centres (V >= v_saturated) pass at any hue and saturation.

@@ -6,7 +6,8 @@
 // the LED glow, the white buoy, the platform floaters and sun glints near the surface, all
 // fading into the water colour with distance (turbidity), then exposure, gain and noise.
 //
-// Brightness model, in "relative radiance" (1.0 = 255 DN at exposure 10 ms, gain 0 dB):
+// Brightness model, in "relative radiance" (1.0 = 255 DN at exposure 10 ms, gain 0 dB; with
+// auto exposure the exposure scales so that the horizontal water reads ae_target):
 //   daylight E = ambient at the camera, exp(-Kd·Δdepth) elsewhere (Kd = 0.25·c + 0.02);
 //   water seen along a ray with up-component s: E·(0.8 + 0.7·s/(1 + c/2)), brighter up, the
 //   surface itself (Snell's window 3·E, outside it 1.2·E) weighted by
@@ -54,8 +55,15 @@ struct CameraEnv {
   double ambient = 0.3;             // daylight level at the camera [0..1] (0 = night)
   int sun_glints = 0;               // bright surface glints that look like the LEDs (paper Fig. 12b)
   double led_intensity = 1.0;       // guiding LEDs and marker backlight [0..1+]
+  double halo = 1.0;                // strength of the LEDs' scattered halo [-] (1: the reference below)
   double noise = 2.0;               // sensor noise sigma at 0 dB gain [DN]
   double exposure_s = 0.01;         // [s] (image brightness scales with exposure_s / 0.01)
+  // Auto exposure (the camera's ExposureAuto): exposure set so that the water seen
+  // horizontally lands at ae_target (relative units, 0.35 = 89 DN); exposure_s is then
+  // the result, clamped to [ae_min_s, ae_max_s]. Off: exposure_s as given.
+  bool auto_exposure = false;
+  double ae_target = 0.35;
+  double ae_min_s = 0.0005, ae_max_s = 0.05;
   double gain_db = 0.0;             // [dB] (scales brightness and noise)
 };
 
