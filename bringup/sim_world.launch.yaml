@@ -9,6 +9,10 @@ launch:
   - arg: {name: vehicle_ns, default: vehicle}
   - arg: {name: dock_ns, default: dock}
   - arg: {name: camera_render_rate, default: "4.0", description: "simulated camera frames per simulated second"}
+  # The paper's dock has the component's Bar02 only ("pressure"). dockline's adds a motion
+  # sensor on the platform: with pressure only, the default mission's latch contact was
+  # 0.165 m/s (hard, > 0.15), with it 0.028 m/s (README "Performance").
+  - arg: {name: dock_sensors, default: "pressure+imu", description: "the dock's sensors: pressure | pressure+imu"}
   - env: {name: CYCLONEDDS_URI, value: "file://$(find dockline)/config/dds/loopback.xml"}
   - container:
       name: sim
@@ -18,7 +22,7 @@ launch:
       components:
         - type: sim::World
           name: world
-          params: {scenario: $(var scenario), speed: $(var speed), vehicle_ns: $(var vehicle_ns), dock_ns: $(var dock_ns)}
+          params: {scenario: $(var scenario), speed: $(var speed), vehicle_ns: $(var vehicle_ns), dock_ns: $(var dock_ns), dock_sensors: $(var dock_sensors)}
   - container:
       name: sim_camera
       namespace: sim

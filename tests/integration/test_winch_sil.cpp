@@ -1,5 +1,6 @@
 // The dock's winch in SIL over real DDS: the simulator and bringup/dock.launch.yaml as
-// separate processes (tests/data/winch_sil.launch.yaml). STANDBY holds the depth, a
+// separate processes (tests/data/winch_sil.launch.yaml), the dock with the paper's sensor
+// only (the component's Bar02; no platform motion sensor). STANDBY holds the depth, a
 // winch/command and a runtime parameter move it, a bad command is refused, and the
 // simulated kill switch (`dockline param set /sim/world kill_switch true`) stops the drum.
 #include <catch2/catch.hpp>
@@ -74,20 +75,27 @@ TEST_CASE("the winch holds depth, follows commands and stops on the kill switch 
   const double t1 = t0 + 15;
   {
     std::lock_guard lk(mx);
-    double max_err = 0, h2 = 0, n = 0, faulted = 0;
+    double max_err = 0, e2 = 0, h2 = 0, n = 0, faulted = 0;
     for (auto& x : st)
       if (x.t > t0 && x.t <= t1) {
         max_err = std::max(max_err, std::abs(x.depth - 2.5));
+        e2 += (x.depth - 2.5) * (x.depth - 2.5);
         h2 += x.heave * x.heave, n += 1;
         if (x.faults) faulted += 1;
       }
-    INFO("max depth error " << max_err << " m, platform heave rms " << std::sqrt(h2 / n) << " m, steps with a fault "
-                            << faulted << " of " << n);
-    CHECK(max_err < 0.02);  // uncompensated the component would heave with the platform (about ±0.1 m)
+    INFO("max depth error " << max_err << " m, rms " << std::sqrt(e2 / n) << " m, platform heave rms "
+                            << std::sqrt(h2 / n) << " m, steps with a fault " << faulted << " of " << n);
+    // The status depth is the Bar02's reading (2 mm noise) and the dock has only that
+    // sensor (dock_sensors: pressure). Uncompensated the component would heave with the
+    // platform (rms about 0.04 m, peaks about ±0.1 m); in this small, short sea (Hs 0.2 m,
+    // Tp 5 s) the pressure-only loop has a noise floor of about 1 cm rms (`dockline eval
+    // winch --hs 0.2 --tp 5`: about 80 % removed), so at least half is asked for here.
+    CHECK(std::sqrt(e2 / n) < 0.5 * std::sqrt(h2 / n));
+    CHECK(max_err < 0.06);
     // Simulated time runs faster than the wall clock: on a loaded machine a late sample can
     // trip the (simulated-time) staleness limits for a step; that must stay rare.
     CHECK(faulted < 0.02 * n);
-    CHECK(std::sqrt(h2 / n) > 0.02);  // the default sea heaves the platform (Hs 0.2 m)
+    CHECK(std::sqrt(h2 / n) > 0.02);  // the default sea heaves the platform (Hs 0.2 m), as the controller estimates it
   }
 
   // A command over DDS lowers the component.

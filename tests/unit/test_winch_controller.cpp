@@ -1,6 +1,8 @@
-// The winch controller on the simulator's winch plant in process (sim::World, 100 Hz,
-// component pressure at 10 Hz with its noise): step response, heave rejection on a
-// seeded sea, every limit, the kill switch and stale pressure.
+// The winch controller on the simulator's dock plant in process (sim::World at 100 Hz:
+// drive lag, elastic cable, the Bar02 at 10 Hz with its delay, noise and quantisation;
+// optionally the platform motion sensor): step response, heave rejection on a seeded sea
+// scored on the true depth, the heave estimator alone, every limit, the kill switch and
+// stale pressure.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -9,6 +11,7 @@
 #include <cstdlib>
 #include <functional>
 #include <stdexcept>
+#include <random>
 #include <string>
 
 #include "dockline/sim/scenario.hpp"
@@ -50,8 +53,9 @@ Command cmd(Mode m, double depth, bool magnet = true, bool beacon = true) {
 
 // Controller + plant, stepped together at 100 Hz of simulated time.
 struct Rig {
-  Rig(const sim::Scenario& sc, const Config& c, Mode start = Mode::Standby, double start_depth = 2.5)
-      : world(sc), hw(world, 10.0), ctl(c, start, start_depth) {}
+  Rig(const sim::Scenario& sc, const Config& c, Mode start = Mode::Standby, double start_depth = 2.5,
+      const sim::DockPlantParams& dp = {})
+      : world(sc, {}, {}, dp), hw(world), ctl(c, start, start_depth) {}
   void step(const std::function<void()>& each = {}) {
     ctl.tick(world.time(), hw);
     world.step(0.01);
@@ -102,9 +106,11 @@ TEST_CASE("LOWER ramps at the transit speed and ends in STANDBY at the depth", "
   Rig r(sea(0.0), dock_config());
   r.run(5);
   REQUIRE(r.ctl.command(cmd(Mode::Lower, 4.0)).accepted);
-  r.run(2.0);
+  r.run(1.0);
+  double v = 0, n = 0;
+  r.run(1.0, [&] { v += r.world.winch_line_speed(), n += 1; });
   CHECK(r.ctl.status().mode == Mode::Lower);
-  CHECK(r.world.winch_line_speed() == Approx(0.3).margin(0.03));  // transit_speed
+  CHECK(v / n == Approx(0.3).margin(0.03));  // transit_speed, on average (pressure noise moves the drive)
   REQUIRE(r.run_until([&] { return r.ctl.status().mode == Mode::Standby; }, 10));
   r.run(5);
   CHECK(r.depth() == Approx(4.0).margin(0.02));
@@ -118,8 +124,12 @@ TEST_CASE("LOWER ramps at the transit speed and ends in STANDBY at the depth", "
   CHECK(r.depth() == Approx(3.0).margin(0.02));
 }
 
-TEST_CASE("STANDBY removes at least 90 % of the platform's heave on a seeded sea", "[winch][heave]") {
-  Rig r(sea(1.25, 6.0, 1), dock_config());
+namespace {
+// Heave removed on a seeded sea: the TRUE component depth against the platform's true heave.
+double heave_removed(bool motion_sensor, uint64_t seed) {
+  sim::DockPlantParams dp;
+  dp.motion_sensor = motion_sensor;
+  Rig r(sea(1.25, 6.0, seed), dock_config(), Mode::Standby, 2.5, dp);
   r.run(20);
   double n = 0, h = 0, h2 = 0, e = 0, e2 = 0;
   r.run(120, [&] {
@@ -130,8 +140,53 @@ TEST_CASE("STANDBY removes at least 90 % of the platform's heave on a seeded sea
   const double resid_std = std::sqrt(e2 / n - (e / n) * (e / n));
   INFO("heave std " << heave_std << " m, residual std " << resid_std << " m");
   CHECK(heave_std > 0.2);  // the sea is really there (Hs 1.25 m: about Hs/4)
-  CHECK(resid_std < 0.1 * heave_std);
   CHECK(r.ctl.status().faults == 0);
+  CHECK(r.ctl.status().motion_sensor == motion_sensor);
+  return 1.0 - resid_std / heave_std;
+}
+}  // namespace
+
+TEST_CASE("STANDBY with the pressure sensor only removes at least 80 % of the platform's heave", "[winch][heave]") {
+  CHECK(heave_removed(false, 1) >= 0.80);
+}
+
+TEST_CASE("STANDBY with the platform motion sensor removes at least 95 % of the platform's heave", "[winch][heave]") {
+  CHECK(heave_removed(true, 1) >= 0.95);
+}
+
+TEST_CASE("the heave estimator follows a heaving platform from late, noisy 10 Hz depths", "[winch][estimator]") {
+  HeaveEstimatorConfig c;
+  HeaveEstimator est(c);
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0, 0.002);
+  const double a = 0.4, w = 2 * M_PI / 6;
+  double e2 = 0, v2 = 0, n = 0;
+  for (int k = 0; k < 6000; ++k) {  // 60 s at 100 Hz
+    const double t = k * 0.01;
+    est.predict(0.01, false);
+    if (k % 10 == 3) est.update_depth(a * std::sin(w * (t - 0.03)) + noise(rng), 0.03);  // 30 ms late
+    if (t > 10) {
+      e2 += std::pow(est.depth() - a * std::sin(w * t), 2);
+      v2 += std::pow(est.rate() - a * w * std::cos(w * t), 2);
+      n += 1;
+    }
+  }
+  INFO("depth error rms " << std::sqrt(e2 / n) << " m, rate error rms " << std::sqrt(v2 / n) << " m/s");
+  CHECK(std::sqrt(e2 / n) < 0.005);   // a 0.4 m heave known to a few mm now, not 30 ms ago
+  CHECK(std::sqrt(v2 / n) < 0.05);    // its rate (0.42 m/s amplitude) to a few cm/s
+}
+
+TEST_CASE("the heave estimator learns a motion sensor's heave-rate bias from the pressure", "[winch][estimator]") {
+  HeaveEstimator est(HeaveEstimatorConfig{});
+  const double a = 0.3, w = 2 * M_PI / 6, bias = 0.02;
+  for (int k = 0; k < 6000; ++k) {
+    const double t = k * 0.01;
+    est.predict(0.01, true);
+    est.update_heave_rate(-a * w * std::cos(w * (t - 0.02)) + bias, 0.02);  // up positive, 20 ms late
+    if (k % 10 == 0) est.update_depth(a * std::sin(w * (t - 0.03)), 0.03);
+  }
+  CHECK(est.bias() == Approx(bias).margin(0.003));
+  CHECK(est.rate() == Approx(a * w * std::cos(w * 60.0)).margin(0.01));
 }
 
 TEST_CASE("bad commands are refused with the reason and change nothing", "[winch][limits]") {
@@ -179,6 +234,12 @@ TEST_CASE("the configuration is checked at configure time", "[winch][limits]") {
   c = dock_config();
   c.limits.pressure_timeout = 0;  // unset
   CHECK(msg(c).find("pressure_timeout: must be set") != std::string::npos);
+  c = dock_config();
+  c.drive_lag = 2;
+  CHECK(msg(c).find("drive_lag: 2 s is outside 0 .. 1 s") != std::string::npos);
+  c = dock_config();
+  c.depth_noise = 0;
+  CHECK(msg(c).find("depth_noise: 0 m is outside") != std::string::npos);
   // Safety limits have no defaults: a missing one is named.
   try {
     config_from([](const std::string& n) -> std::optional<double> {
@@ -236,7 +297,7 @@ TEST_CASE("the payout never passes max_payout, even when the heave asks for more
 
 TEST_CASE("an overload stops hauling", "[winch][limits]") {
   Config c = dock_config();
-  c.limits.max_line_pull = 75;  // 60 N hanging; hauling at 2 m/s^2 adds 24 N
+  c.limits.max_line_pull = 75;  // 60 N hanging; hauling at 2 m/s^2 adds 26 N (13.2 kg)
   Rig r(sea(0.0), c);
   r.run(5);
   REQUIRE(r.ctl.command(cmd(Mode::Standby, 1.5)).accepted);
@@ -252,7 +313,8 @@ TEST_CASE("an overload stops hauling", "[winch][limits]") {
   });
   CHECK(seen);
   CHECK_FALSE(hauled_in_overload);
-  CHECK(max_pull < 85);
+  // The elastic cable: a step of acceleration at most doubles its dynamic load.
+  CHECK(max_pull < 60 + 2 * 13.2 * 2.0 + 5);
 }
 
 TEST_CASE("a slack line stops paying out", "[winch][limits]") {
@@ -307,6 +369,18 @@ TEST_CASE("the kill switch stops the drum within 100 ms and holds it until a new
   r.run(1);
   CHECK_FALSE(r.ctl.status().brake_on);
   CHECK(r.ctl.status().faults == 0);
+}
+
+TEST_CASE("the brake is commanded by the step that first sees the kill switch", "[winch][kill]") {
+  Rig r(sea(0.0), dock_config());
+  r.run(2);
+  auto fb = r.hw.feedback();
+  REQUIRE(fb);
+  fb->kill_switch = true;
+  const Drive d = r.ctl.step(r.world.time(), fb, r.hw.depth());
+  CHECK(d.brake);
+  CHECK(d.line_speed == 0.0);
+  CHECK(r.ctl.status().mode == Mode::Stop);
 }
 
 TEST_CASE("stale component pressure sets the brake and reports it, and fresh data resumes the hold", "[winch][stale]") {
@@ -436,8 +510,10 @@ void record(std::string& out, double t, const Drive& d, const Status& st) {
 
 }  // namespace
 
-// Golden value recorded with WinchController::step before it was split into named steps
-// (the split must not change a bit); it changes only with a deliberate behaviour change.
+// Golden value: it changes only with a deliberate behaviour change. Last changed when the
+// depth estimate became the HeaveEstimator's (platform from pressure minus payout, the
+// feedback's heave rate as a measurement) and the loop learnt the drive's lag and the
+// square-root approach to a far set-point (issue 11).
 TEST_CASE("golden: the winch's drive, status and events are unchanged over a scripted run", "[winch][golden]") {
   Config c = dock_config();
   c.auto_retrieve = true;
@@ -482,5 +558,5 @@ TEST_CASE("golden: the winch's drive, status and events are unchanged over a scr
   }
   if (std::getenv("GOLDEN_DUMP")) std::printf("%s", out.c_str());
   INFO(out.size() << " bytes of transcript, digest 0x" << std::hex << fnv1a(out));
-  CHECK(fnv1a(out) == 0x9d31ee27d83439d3ull);
+  CHECK(fnv1a(out) == 0x3ba5c123a609eb7eull);
 }

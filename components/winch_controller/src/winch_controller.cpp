@@ -26,6 +26,15 @@ std::string fmt(const char* f, double a, double c) {
 // Fastest speed towards a limit `room` metres away that the drive can still stop from.
 double stop_speed(double room, double accel) { return std::sqrt(2.0 * accel * std::max(0.0, room)); }
 
+HeaveEstimatorConfig estimator_config(const Config& c) {
+  HeaveEstimatorConfig e;
+  e.depth_noise = c.depth_noise;
+  e.jerk = c.heave_jerk;
+  e.rate_noise = c.heave_rate_noise;
+  e.bias_drift = c.heave_rate_bias_drift;
+  return e;
+}
+
 }  // namespace
 
 const char* mode_name(Mode m) {
@@ -70,6 +79,17 @@ std::vector<std::string> validate(const Config& c) {
   if (l.max_depth > l.max_payout + 1e-9)
     e.push_back(fmt("max_depth %.3f m cannot be reached with max_payout %.3f m", l.max_depth, l.max_payout));
   if (!(c.kp > 0) || !(c.ki >= 0) || !(c.heave_ff_gain >= 0)) e.push_back("gains: kp > 0, ki >= 0, heave_ff_gain >= 0");
+  auto in_range = [&](const char* name, double v, double lo, double hi, const char* unit) {
+    if (!std::isfinite(v) || v < lo || v > hi)
+      e.push_back(std::string(name) + ": " + fmt("%g", v) + " " + unit + " is outside " + fmt("%g", lo) + " .. " +
+                  fmt("%g", hi) + " " + unit);
+  };
+  in_range("drive_lag", c.drive_lag, 0, 1, "s");
+  in_range("depth_noise", c.depth_noise, 1e-5, 0.5, "m");
+  in_range("heave_jerk", c.heave_jerk, 1e-3, 100, "m/s^3/sqrt(Hz)");
+  in_range("heave_rate_noise", c.heave_rate_noise, 1e-5, 1, "m/s");
+  in_range("heave_rate_bias_drift", c.heave_rate_bias_drift, 0, 1, "m/s/sqrt(s)");
+  in_range("heave_rate_latency", c.heave_rate_latency, 0, 0.5, "s");
   if (!(c.transit_speed > 0) || c.transit_speed > l.max_line_speed)
     e.push_back(fmt("transit_speed %.3f m/s must be > 0 and at most max_line_speed %.3f m/s", c.transit_speed,
                     l.max_line_speed));
@@ -115,6 +135,12 @@ Config config_from(const NumberLookup& number) {
   opt("kp", c.kp);
   opt("ki", c.ki);
   opt("heave_ff_gain", c.heave_ff_gain);
+  opt("drive_lag", c.drive_lag);
+  opt("depth_noise", c.depth_noise);
+  opt("heave_jerk", c.heave_jerk);
+  opt("heave_rate_noise", c.heave_rate_noise);
+  opt("heave_rate_bias_drift", c.heave_rate_bias_drift);
+  opt("heave_rate_latency", c.heave_rate_latency);
   opt("transit_speed", c.transit_speed);
   opt("retrieve_speed", c.retrieve_speed);
   opt("latch_confirm_s", c.latch_confirm_s);
@@ -124,14 +150,15 @@ Config config_from(const NumberLookup& number) {
   return c;
 }
 
-WinchController::WinchController(const Config& c, Mode start, double start_depth) : cfg_(c) {
+WinchController::WinchController(const Config& c, Mode start, double start_depth)
+    : cfg_(c), heave_(estimator_config(c)) {
   auto errs = validate(c);
   if (!errs.empty()) {
     std::string all = "winch controller configuration:";
     for (auto& s : errs) all += "\n  " + s;
     throw std::invalid_argument(all);
   }
-  st_.component_depth = st_.depth_estimate = kNaN;
+  st_.component_depth = st_.depth_estimate = st_.platform_heave = kNaN;
   target_ = ref_ = start_depth;
   if (start != Mode::Stop) {
     if (auto why = check_depth(start_depth); !why.empty()) throw std::invalid_argument("start depth: " + why);
@@ -244,25 +271,31 @@ void WinchController::enter(Mode m) {
   parked_ = false;
 }
 
-// Depth of the component now: the newest pressure sample, carried forward from its
-// measurement time with the payout since then minus the platform's rise since then
-// (depth = platform depth + payout). This removes the 10 Hz sampling and transport delay
-// from the feedback path.
-double WinchController::estimate_depth() {
-  if (!depth_) return kNaN;
-  if (hist_.empty()) return depth_->depth;
-  const Hist& cur = hist_.back();
-  Hist at = hist_.front();
-  if (depth_->stamp >= cur.t) {
-    at = cur;
-  } else if (depth_->stamp > hist_.front().t) {
-    auto it = std::lower_bound(hist_.begin(), hist_.end(), depth_->stamp, [](const Hist& h, double t) { return h.t < t; });
-    const Hist& b = *it;
-    const Hist& a = *(it - 1);
-    const double w = b.t > a.t ? (depth_->stamp - a.t) / (b.t - a.t) : 1.0;
-    at = {depth_->stamp, a.payout + w * (b.payout - a.payout), a.heave_int + w * (b.heave_int - a.heave_int)};
+// Payout at time t from the feedback history (the newest before the first, the oldest
+// kept before that).
+double WinchController::payout_at(double t) const {
+  if (hist_.empty()) return kNaN;
+  if (t >= hist_.back().t) return hist_.back().payout;
+  if (t <= hist_.front().t) return hist_.front().payout;
+  auto it = std::lower_bound(hist_.begin(), hist_.end(), t, [](const Hist& h, double x) { return h.t < x; });
+  const Hist& b = *it;
+  const Hist& a = *(it - 1);
+  const double w = b.t > a.t ? (t - a.t) / (b.t - a.t) : 1.0;
+  return a.payout + w * (b.payout - a.payout);
+}
+
+// The heave estimator, advanced to now: each new pressure sample, less the payout at its
+// measurement time, is a late look at the platform's depth (depth = platform depth + payout
+// + cable stretch); a motion sensor's heave rate, where the feedback has one, adds the
+// platform's motion with its latency and bias. Stale pressure restarts it on the next sample.
+void WinchController::estimate(double now, double dt, const Feedback* new_fb, bool new_depth, bool stale) {
+  heave_.predict(dt, st_.motion_sensor);
+  if (new_fb && std::isfinite(new_fb->platform_heave_rate)) {
+    st_.motion_sensor = true;
+    heave_.update_heave_rate(new_fb->platform_heave_rate, now - new_fb->stamp + cfg_.heave_rate_latency);
   }
-  return depth_->depth + (cur.payout - at.payout) - (cur.heave_int - at.heave_int);
+  if (stale) heave_.reset();
+  else if (new_depth && !hist_.empty()) heave_.update_depth(depth_->depth - payout_at(depth_->stamp), now - depth_->stamp);
 }
 
 std::string WinchController::describe_faults(uint32_t f, const Feedback* fb, double d_est) const {
@@ -297,7 +330,7 @@ void WinchController::tick(double now, WinchHardware& hw) { hw.drive(step(now, h
 // speed for the mode (depth hold or parking), apply the limits, then drive and report.
 Drive WinchController::step(double now, const std::optional<Feedback>& fb_in, const std::optional<DepthSample>& depth) {
   const double dt = loop_dt(now);
-  const Inputs in = read_inputs(now, fb_in, depth);
+  const Inputs in = read_inputs(now, dt, fb_in, depth);
   const uint32_t f = check_faults(now, in);
   auto_retrieve();
 
@@ -326,29 +359,33 @@ double WinchController::loop_dt(double now) {
   return dt;
 }
 
-WinchController::Inputs WinchController::read_inputs(double now, const std::optional<Feedback>& fb_in,
+WinchController::Inputs WinchController::read_inputs(double now, double dt, const std::optional<Feedback>& fb_in,
                                                      const std::optional<DepthSample>& depth) {
   const Limits& l = cfg_.limits;
   Inputs in;
   in.newest = fb_in ? &*fb_in : nullptr;
   in.fresh = fb_in && now - fb_in->stamp <= l.feedback_timeout ? &*fb_in : nullptr;
-  take_feedback(fb_in);
-  if (depth && (!depth_ || depth->stamp > depth_->stamp)) depth_ = depth;
+  const bool new_fb = take_feedback(fb_in);
+  const bool new_depth = depth && (!depth_ || depth->stamp > depth_->stamp);
+  if (new_depth) depth_ = depth;
   in.pressure_age = depth_ ? now - depth_->stamp : std::numeric_limits<double>::infinity();
   in.stale = in.pressure_age > l.pressure_timeout;
-  in.depth = estimate_depth();
+  estimate(now, dt, new_fb ? &*fb_in : nullptr, new_depth, in.stale);
+  // Component depth now = platform depth + payout now (the encoder is current).
+  if (!depth_) in.depth = kNaN;
+  else if (heave_.initialised() && !hist_.empty()) in.depth = heave_.depth() + hist_.back().payout;
+  else in.depth = depth_->depth;
   st_.pressure_age = in.pressure_age;  // the fault texts read it
   return in;
 }
 
-// Integrates the heave rate and keeps a short history to align late depth samples.
-void WinchController::take_feedback(const std::optional<Feedback>& fb) {
-  if (fb && fb->stamp > last_fb_stamp_) {
-    if (last_fb_stamp_ >= 0) heave_int_ += fb->platform_heave_rate * std::min(fb->stamp - last_fb_stamp_, 0.1);
-    last_fb_stamp_ = fb->stamp;
-    hist_.push_back({fb->stamp, fb->payout, heave_int_});
-    while (hist_.size() > 2 && hist_.front().t < fb->stamp - 3.0) hist_.pop_front();
-  }
+// Keeps a short payout history to align late depth samples.
+bool WinchController::take_feedback(const std::optional<Feedback>& fb) {
+  if (!fb || fb->stamp <= last_fb_stamp_) return false;
+  last_fb_stamp_ = fb->stamp;
+  hist_.push_back({fb->stamp, fb->payout});
+  while (hist_.size() > 2 && hist_.front().t < fb->stamp - 3.0) hist_.pop_front();
+  return true;
 }
 
 uint32_t WinchController::check_faults(double now, const Inputs& in) {
@@ -421,7 +458,8 @@ void WinchController::auto_retrieve() {
 }
 
 // Heave compensation (paper §2.1): LOWER / RAISE ramp the set-point at transit_speed, then
-// a PI loop on the depth estimate plus feed-forward of the platform's heave rate.
+// a PI loop on the depth estimate plus feed-forward of the platform's estimated heave rate,
+// led by the drive's lag (the drum reaches a speed command drive_lag late).
 double WinchController::depth_hold_speed(double dt, const Inputs& in) {
   const Limits& l = cfg_.limits;
   double ref_rate = 0;
@@ -437,9 +475,15 @@ double WinchController::depth_hold_speed(double dt, const Inputs& in) {
     }
   }
   // depth = platform depth + payout, so payout rate = platform rise rate + wanted depth rate.
-  const double e = ref_ - in.depth;
-  const double v_ff = cfg_.heave_ff_gain * in.fresh->platform_heave_rate + ref_rate;
-  const double v_unsat = v_ff + cfg_.kp * e + cfg_.ki * integ_;
+  // The drum reaches the last command drive_lag late: the depth it is heading for is
+  // further on by drive_lag * (drum speed - command), which the error sees (no overshoot).
+  const double e = ref_ - (in.depth + cfg_.drive_lag * (in.fresh->line_speed - v_cmd_));
+  const double platform_rise = heave_.initialised() ? -(heave_.rate() + cfg_.drive_lag * heave_.accel()) : 0.0;
+  const double v_ff = cfg_.heave_ff_gain * platform_rise + ref_rate;
+  // Far from the set-point the error's speed is what the drive can still stop from in
+  // time (a square-root law at half its deceleration), near it the PI.
+  const double room = stop_speed(std::abs(e), 0.5 * l.max_line_accel);
+  const double v_unsat = v_ff + std::clamp(cfg_.kp * e + cfg_.ki * integ_, -room, room);
   const double v = std::clamp(v_unsat, -l.max_line_speed, l.max_line_speed);
   // The integral only trims the steady error (sensor offsets, feed-forward gain): it runs
   // near the set-point and not while saturated, so a set-point step does not wind it up.
@@ -464,14 +508,18 @@ double WinchController::park_speed(const Inputs& in, bool& brake) {
 }
 
 // Limits, never switched off: slow down in time for the payout and depth limits (at half
-// the drive's deceleration: margin for the loop's one-step lag), then the acceleration limit.
+// the drive's deceleration, after its lag: margin for the loop's one-step lag), then the
+// acceleration limit.
 void WinchController::limit_speed(double v, uint32_t f, const Inputs& in, double dt) {
   const Limits& l = cfg_.limits;
   const Feedback* fb = in.fresh;
   const double a_stop = 0.5 * l.max_line_accel;
-  v = std::min(v, stop_speed(l.max_payout - fb->payout, a_stop));
-  v = std::max(v, -stop_speed(fb->payout - l.min_payout, a_stop));
-  if (std::isfinite(in.depth) && !in.stale) v = std::min(v, stop_speed(l.max_depth - in.depth, a_stop));
+  // The drum runs on for drive_lag at its speed before a new command takes hold.
+  const double run_on = cfg_.drive_lag * std::abs(fb->line_speed);
+  v = std::min(v, stop_speed(l.max_payout - fb->payout - (fb->line_speed > 0 ? run_on : 0.0), a_stop));
+  v = std::max(v, -stop_speed(fb->payout - l.min_payout - (fb->line_speed < 0 ? run_on : 0.0), a_stop));
+  if (std::isfinite(in.depth) && !in.stale)
+    v = std::min(v, stop_speed(l.max_depth - in.depth - (fb->line_speed > 0 ? run_on : 0.0), a_stop));
   if (f & (fault::kOverPayout | fault::kOverDepth | fault::kSlack)) v = std::min(v, 0.0);
   if (f & fault::kOverload) v = std::max(v, 0.0);
   v_cmd_ += std::clamp(v - v_cmd_, -l.max_line_accel * dt, l.max_line_accel * dt);
@@ -505,11 +553,11 @@ void WinchController::update_status(double now, const Inputs& in, uint32_t f, co
   st_.mode = mode_;
   st_.component_depth = depth_ ? depth_->depth : kNaN;
   st_.depth_estimate = in.depth;
+  st_.platform_heave = heave_.initialised() ? -heave_.depth() : kNaN;
   st_.target_depth = target_;
   st_.feedback_ok = in.fresh != nullptr;
   if (const Feedback* fb = in.newest) {
     st_.payout = fb->payout, st_.line_speed = fb->line_speed, st_.line_pull = fb->line_pull;
-    st_.platform_heave = fb->platform_heave;
     st_.magnet_on = fb->magnet_on;
     st_.battery_voltage = fb->battery_voltage;
     st_.low_battery = fb->battery_voltage < cfg_.min_battery_voltage;

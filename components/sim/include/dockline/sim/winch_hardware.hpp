@@ -1,8 +1,10 @@
 #pragma once
 // The simulator's dock-hardware adapter: winch_controller::WinchHardware on the
 // simulator's plant in the same process (sim::World), for the evaluation
-// (`dockline eval winch`) and the unit tests. The same plant, feedback and pressure
-// sampling as the sim::World component gives over DDS, without the transport. It lives
+// (`dockline eval winch`) and the unit tests. The same plant, feedback and sensors as the
+// sim::World component gives over DDS, without the transport: the Bar02's readings when
+// they are ready (stamped with their measurement time), the platform motion sensor's
+// output in the feedback when the plant has one (NaN without). It lives
 // with the simulator: the dock's controller never includes or links anything of it.
 #include <cmath>
 #include <string>
@@ -15,8 +17,7 @@ namespace dockline::sim {
 
 class WinchWorldHardware : public winch_controller::WinchHardware {
  public:
-  // pressure_rate: the component pressure sensor's rate [Hz] (10 Hz in SIL).
-  explicit WinchWorldHardware(World& w, double pressure_rate = 10.0) : w_(w), pressure_period_(1.0 / pressure_rate) {}
+  explicit WinchWorldHardware(World& w) : w_(w) {}
 
   // The dock's discrete inputs (the sim component's runtime parameters in SIL).
   bool kill_switch = false;
@@ -32,8 +33,9 @@ class WinchWorldHardware : public winch_controller::WinchHardware {
     f.payout = w_.payout();
     f.line_speed = w_.winch_line_speed();
     f.line_pull = w_.line_pull();
-    f.platform_heave = -w_.platform_heave();  // the world's is down positive; the motion sensor's up
-    f.platform_heave_rate = w_.platform_heave_rate();
+    const auto& m = w_.platform_motion();  // up positive, as dock.idl
+    f.platform_heave = m ? m->heave : std::nan("");
+    f.platform_heave_rate = m ? m->heave_rate : std::nan("");
     f.latch_switch = w_.latched();
     f.magnet_on = w_.magnet_on();
     f.kill_switch = kill_switch;
@@ -49,11 +51,9 @@ class WinchWorldHardware : public winch_controller::WinchHardware {
   }
 
   std::optional<winch_controller::DepthSample> depth() override {
-    // Sampled at the sensor's rate on simulated time, with the sensor's noise.
-    if (!pressure_dropout && w_.time() + 1e-9 >= next_sample_) {
-      last_ = winch_controller::DepthSample{w_.time(), w_.component_pressure_depth()};
-      next_sample_ = w_.time() + pressure_period_;
-    }
+    // The Bar02 model's newest reading, once it is ready.
+    const auto& r = w_.component_pressure();
+    if (!pressure_dropout && r && (!last_ || r->stamp > last_->stamp)) last_ = winch_controller::DepthSample{r->stamp, r->depth};
     return last_;
   }
 
@@ -69,8 +69,6 @@ class WinchWorldHardware : public winch_controller::WinchHardware {
 
  private:
   World& w_;
-  double pressure_period_;
-  double next_sample_ = 0;
   std::optional<winch_controller::DepthSample> last_;
   std::optional<winch_controller::Feedback> last_feedback_;
 };

@@ -1,7 +1,8 @@
 #pragma once
 // The dock winch controller (paper §2.1): holds the subsurface docking component at a
 // commanded depth against the platform's heave (feedback from the component's pressure
-// sensor, feed-forward from the platform's heave rate), lowers and raises it, lifts a
+// sensor, feed-forward from the platform's heave as a HeaveEstimator sees it: from the
+// pressure and the payout alone, or with a platform motion sensor), lowers and raises it, lifts a
 // latched vehicle to the protected position, and keeps the safety limits. Pure C++ (no
 // DDS): stepped at a fixed rate against a WinchHardware (the simulator's plant over DDS in
 // SIL, the drum drive at sea).
@@ -12,6 +13,8 @@
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "dockline/winch_controller/heave_estimator.hpp"
 
 namespace dockline::winch_controller {
 
@@ -31,8 +34,8 @@ struct Feedback {
   double payout = 0;               // [m] line paid out (drum encoder)
   double line_speed = 0;           // [m/s] payout rate, + = lowering
   double line_pull = 0;            // [N] load cell at the drum
-  double platform_heave = 0;       // [m] platform displacement, up positive
-  double platform_heave_rate = 0;  // [m/s] its rate, up positive
+  double platform_heave = 0;       // [m] platform displacement, up positive (motion sensor; NaN: none)
+  double platform_heave_rate = 0;  // [m/s] its rate, up positive (motion sensor; NaN: none)
   bool latch_switch = false;       // latch contact closed
   bool magnet_on = false;          // magnet current flowing
   bool kill_switch = false;        // 433 MHz kill switch engaged
@@ -87,9 +90,16 @@ struct Limits {
 struct Config {
   Limits limits;  // required, no defaults
   // Tuning: defaults here are the component's defaults too.
-  double kp = 1.5;               // [1/s] depth error -> line speed
+  double kp = 4.0;               // [1/s] depth error -> line speed
   double ki = 0.2;               // [1/s^2]
-  double heave_ff_gain = 1.0;    // [-] feed-forward of the platform's heave rate
+  double heave_ff_gain = 1.0;    // [-] feed-forward of the platform's estimated heave rate
+  double drive_lag = 0.10;       // [s] the drum drive's speed time constant (identified by a speed step): led by the feed-forward
+  // The heave estimator (HeaveEstimator): sensor figures and the platform model.
+  double depth_noise = 0.002;          // [m] rms of one component pressure depth
+  double heave_jerk = 1.0;             // [m/s^3/sqrt(Hz)] platform model's white jerk
+  double heave_rate_noise = 0.005;     // [m/s] rms of one motion-sensor heave-rate sample
+  double heave_rate_bias_drift = 0.002;  // [m/s/sqrt(s)] random walk of its bias
+  double heave_rate_latency = 0.02;    // [s] the motion sensor's output behind the motion
   double transit_speed = 0.3;    // [m/s] LOWER / RAISE set-point rate
   double stow_payout = 0;        // [m] RAISE to the platform: payout to stop at (required: platform geometry)
   double retrieve_payout = 0;    // [m] RETRIEVE: payout of the protected position between the floaters (required)
@@ -133,7 +143,8 @@ struct Status {
   double depth_estimate = 0;     // [m] measured, carried forward with payout and heave
   double target_depth = 0;       // [m] set-point being held
   double payout = 0, line_speed = 0, line_pull = 0;
-  double platform_heave = 0;     // [m] up positive (as the motion sensor reports it)
+  double platform_heave = 0;     // [m] up positive: the heave estimator's (NaN before the first depth)
+  bool motion_sensor = false;    // the feedback carries a platform heave rate (used by the estimator)
   double pressure_age = 0;       // [s]
   bool magnet_on = false, latched = false, beacon_on = false, leds_on = false, brake_on = true;
   double led_intensity = 0;
@@ -172,7 +183,7 @@ class WinchController {
 
  private:
   struct Hist {
-    double t, payout, heave_int;
+    double t, payout;
   };
   // What one step works from.
   struct Inputs {
@@ -180,12 +191,13 @@ class WinchController {
     const Feedback* newest = nullptr;  // the newest, fresh or not (for the texts)
     double pressure_age = 0;           // [s]
     bool stale = true;                 // pressure older than pressure_timeout
-    double depth = 0;                  // [m] estimate_depth()
+    double depth = 0;                  // [m] component depth now: heave estimate + payout
   };
   // The steps of step(), in order.
   double loop_dt(double now);
-  Inputs read_inputs(double now, const std::optional<Feedback>& fb, const std::optional<DepthSample>& depth);
-  void take_feedback(const std::optional<Feedback>& fb);
+  Inputs read_inputs(double now, double dt, const std::optional<Feedback>& fb, const std::optional<DepthSample>& depth);
+  bool take_feedback(const std::optional<Feedback>& fb);  // true: a new reading
+  double payout_at(double t) const;
   uint32_t check_faults(double now, const Inputs& in);
   void check_kill_switch(const Feedback& fb);
   void confirm_load(double now, const Feedback& fb);   // overload and slack
@@ -197,7 +209,7 @@ class WinchController {
   void report_fault_changes(uint32_t faults, const Inputs& in);
   Drive drive_outputs(bool brake) const;
   void update_status(double now, const Inputs& in, uint32_t faults, const Drive& d);
-  double estimate_depth();
+  void estimate(double now, double dt, const Feedback* new_fb, bool new_depth, bool stale);
   void enter(Mode m);
   std::string describe_faults(uint32_t f, const Feedback* fb, double d_est) const;
   void event(std::string e) { events_.push_back(std::move(e)); }
@@ -219,9 +231,9 @@ class WinchController {
   double last_t_ = -1;
   double v_cmd_ = 0;          // [m/s] commanded speed (rate limited)
   double integ_ = 0;          // [m s] integral of the depth error
-  double heave_int_ = 0;      // [m] integral of the heave rate (up positive)
+  HeaveEstimator heave_;      // platform depth from pressure minus payout (and the motion sensor)
   double last_fb_stamp_ = -1;
-  std::deque<Hist> hist_;     // recent (time, payout, heave) to align late depth samples
+  std::deque<Hist> hist_;     // recent (time, payout) to align late depth samples
   std::optional<DepthSample> depth_;
   double slack_since_ = -1, overload_since_ = -1, latch_since_ = -1;
   bool overload_ = false, slack_ = false;
