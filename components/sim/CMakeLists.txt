@@ -7,6 +7,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)
 add_library(dockline_sim STATIC
   src/scenario.cpp
+  src/briefing.cpp
   src/world.cpp
   src/fls_model.cpp
   src/scene.cpp

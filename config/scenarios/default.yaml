@@ -24,3 +24,5 @@ sonar: {noise: 1.0, stripes: 6, spikes_per_ping: 20, dvl_interference: 0.05}
 distractors:
   vessel: {enabled: true, position: [12.0, 18.0], length: 12.0, beam: 4.0, draft: 1.5}
   floaters: [20.0, -15.0]
+# What the operator tells the vehicle of the dock, off the truth (errors drawn from the seed).
+operator: {dock_sigma_h: 5.0, depth_sigma: 0.3}   # [m] std: each horizontal axis, depth

@@ -155,16 +155,43 @@ TEST_CASE("bin_of and beam_of are -1 outside the image", "[fls]") {
   CHECK(m.beam_of(65 * kDeg - 1e-9) == m.config().beams - 1);
 }
 
-TEST_CASE("nothing is seen outside the vertical fan, behind the sonar or out of range", "[fls]") {
-  const FlsModel m(quiet());
+TEST_CASE("nothing is seen outside the vertical lobe, behind the sonar or out of range", "[fls]") {
+  const FlsModel m(quiet());  // the lobe is rendered to vertical_extent x fov_v / 2
+  const double edge = m.config().vertical_extent * 10.0 + 0.5;
   FlsScene scene;
-  scene.scatterers.push_back(facing_patch(polar(20, 0, 10.5 * kDeg), 0.1f));
-  scene.scatterers.push_back(facing_patch(polar(20, 5 * kDeg, -10.5 * kDeg), 0.1f));
+  scene.scatterers.push_back(facing_patch(polar(20, 0, static_cast<float>(edge * kDeg)), 0.1f));
+  scene.scatterers.push_back(facing_patch(polar(20, 5 * kDeg, static_cast<float>(-edge * kDeg)), 0.1f));
   scene.scatterers.push_back(facing_patch(Eigen::Vector3f(-10, 0, 0), 0.1f));
   scene.scatterers.push_back(facing_patch(polar(20, 70 * kDeg, 0), 0.1f));
   scene.scatterers.push_back(facing_patch(polar(65, 0, 0), 0.1f));
   scene.scatterers.push_back(facing_patch(polar(0.2, 0, 0), 0.1f));
   CHECK(cv::countNonZero(render_clean(m, scene)) == 0);
+}
+
+TEST_CASE("the vertical lobe: -3 dB at the nominal fan's edge, weaker beyond, nothing past the rendered extent", "[fls]") {
+  auto peak = [](const FlsModel& m, double elev_deg) {
+    FlsScene scene;
+    scene.scatterers.push_back(facing_patch(polar(15, 0, static_cast<float>(elev_deg * kDeg)), 0.02f));
+    cv::Mat img;
+    m.render_clean(scene, img);
+    double mx = 0;
+    cv::minMaxLoc(img, nullptr, &mx);
+    return mx;
+  };
+  FlsConfig c = quiet();
+  c.vertical_extent = 2.0;  // the main lobe out to 20°
+  const FlsModel wide(c);
+  const double on = peak(wide, 0), edge = peak(wide, 9.9), beyond = peak(wide, 15), far = peak(wide, 19.5);
+  REQUIRE(on > 20);
+  // Pixels are amplitude-like (display gamma 0.5): -3 dB power = x 0.71.
+  CHECK(edge == Approx(on * std::sqrt(0.5)).margin(3));
+  CHECK(beyond > 0);
+  CHECK(beyond < edge);
+  CHECK(far < beyond);
+  c.vertical_extent = 1.0;  // cut at the nominal fan
+  const FlsModel cut(c);
+  CHECK(peak(cut, 9.9) == Approx(edge).margin(1));
+  CHECK(peak(cut, 10.5) == 0);
 }
 
 TEST_CASE("a surface facing away from the sonar returns nothing, an omnidirectional one does", "[fls]") {
@@ -184,8 +211,8 @@ TEST_CASE("seabed returns begin where the lower edge of the fan meets it", "[fls
   FlsScene scene;
   scene.planes.push_back(Plane{Eigen::Vector3d(0, 0, -1), -altitude, 0.3f});  // z = 3 m, water above
   const cv::Mat img = render_clean(m, scene);
-  // Lower edge of the fan at φ = +10° (z down): r = altitude / sin 10° = 17.28 m.
-  const double r_edge = altitude / std::sin(10 * kDeg);
+  // Lower edge of the rendered lobe at φ = +extent x 10° (z down): r = altitude / sin φ.
+  const double r_edge = altitude / std::sin(m.config().vertical_extent * 10 * kDeg);
   const int first_expected =
       static_cast<int>(std::ceil((r_edge - m.config().min_range) / m.range_resolution()));
   for (int j = 0; j < img.cols; j += 37) {
@@ -208,7 +235,7 @@ TEST_CASE("a wall hides the seabed and the targets behind it", "[fls]") {
   const int centre = m.config().beams / 2;
   const int wall_bin = m.bin_of(30.0);
   CHECK(img.at<uint8_t>(wall_bin + 1, centre) > 0);  // the wall itself
-  const int behind = m.bin_of(30.0 / std::cos(10 * kDeg)) + 2;
+  const int behind = m.bin_of(30.0 / std::cos(m.config().vertical_extent * 10 * kDeg)) + 2;
   CHECK(cv::countNonZero(img.col(centre).rowRange(behind, img.rows)) == 0);
 }
 
@@ -356,11 +383,11 @@ TEST_CASE("a DVL burst raises one range band across all beams", "[fls]") {
   CHECK(peak < 2 * cv::mean(img)[0]);
 }
 
-TEST_CASE("a docking-component-sized target stands out of the background at 50 m", "[fls]") {
-  const FlsModel m(FlsConfig{});
-  // Cylinder 0.15 m x 0.4 m, axis vertical, at 50 m ahead: 2 cm patches, reflectivity 0.3.
+// How often (of 10 pings) a bare docking component (cylinder 0.15 m x 0.4 m, 2 cm patches,
+// reflectivity 0.3) stands out of the background at range r: brighter than 99.5 % of it.
+int component_seen(const FlsModel& m, float r) {
   FlsScene scene;
-  const Eigen::Vector3f centre(50, 0, 0);
+  const Eigen::Vector3f centre(r, 0, 0);
   const float radius = 0.075f, height = 0.4f, step = 0.02f;
   const int around = static_cast<int>(2 * std::numbers::pi * radius / step);
   for (int k = 0; k < around; ++k)
@@ -369,19 +396,29 @@ TEST_CASE("a docking-component-sized target stands out of the background at 50 m
       const Eigen::Vector3f n(std::cos(a), std::sin(a), 0);
       scene.scatterers.push_back({centre + radius * n + Eigen::Vector3f(0, 0, z), n, 0.3f, step * step});
     }
-  const int bin = m.bin_of(50 - radius), beam = m.beam_of(0);
+  const int bin = m.bin_of(r - radius), beam = m.beam_of(0);
   int seen = 0;
   for (int p = 0; p < 10; ++p) {
     const cv::Mat img = render(m, scene, p);
     double target = 0;
     cv::minMaxLoc(img(cv::Rect(beam - 2, bin - 2, 5, 5)), nullptr, &target);
-    // The background at that range, away from the target.
     cv::Mat band = img.rowRange(bin - 5, bin + 6).colRange(0, beam - 20).clone();
     std::vector<uint8_t> v(band.begin<uint8_t>(), band.end<uint8_t>());
     std::nth_element(v.begin(), v.begin() + v.size() * 995 / 1000, v.end());
     seen += target > v[v.size() * 995 / 1000];
   }
-  CHECK(seen >= 9);
+  return seen;
+}
+
+TEST_CASE("a bare docking component stands out at 15 m in clear water, and is lost at 50 m in the calibrated sea", "[fls]") {
+  // Clear water (the model's defaults, config/scenarios/default.yaml's sonar).
+  CHECK(component_seen(FlsModel(FlsConfig{}), 15) >= 9);
+  // config/scenarios/sea.yaml's sonar, calibrated to Table 3 (the platform is seen to
+  // 25-30 m there; the bare component, a far smaller target, not at 50 m).
+  FlsConfig sea;
+  sea.noise *= 3.0, sea.speckle = 1.0, sea.stripe_count = 10, sea.spikes_per_ping = 60, sea.dvl_burst_probability = 0.2;
+  sea.echo_loss_db_per_m = 0.3;
+  CHECK(component_seen(FlsModel(sea), 50) <= 3);
 }
 
 TEST_CASE("a bad configuration names the field", "[fls]") {

@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <vector>
 
 #include "dockline/base/error.hpp"
 #include "dockline/sim/scene.hpp"
@@ -121,8 +122,9 @@ TEST_CASE("waves heave the platform with the significant height asked for", "[si
   }
   double sd = std::sqrt(sum2 / n - (sum / n) * (sum / n));
   CHECK(4 * sd == Approx(1.0).epsilon(0.25));  // Hs = 4 sigma
-  // With the payout fixed the component follows the platform.
-  CHECK(w.payout() == Approx(s.component_depth));
+  // With the payout fixed (the cable's static stretch below it) the component follows the platform.
+  CHECK(w.payout() == Approx(s.component_depth - w.dock_params().component_weight * w.payout() / w.dock_params().cable_ea));
+  CHECK(w.component_position().z() - w.platform_position().z() == Approx(s.component_depth).margin(0.01));
 }
 
 TEST_CASE("the vehicle rising under the magnet latches", "[sim][world]") {
@@ -206,7 +208,131 @@ TEST_CASE("the winch plant pays out at the commanded speed and moves the compone
   CHECK(w.line_pull() == Approx(60.0).margin(1.0));
   w.set_winch_speed(-5.0);  // clamped to the drum's 1 m/s
   for (int i = 0; i < 100; ++i) w.step(0.01);
-  CHECK(w.winch_line_speed() == Approx(-1.0));
+  CHECK(w.winch_line_speed() == Approx(-1.0).margin(0.02));
+  CHECK(w.winch_line_speed() >= -1.0);
+}
+
+TEST_CASE("the drum drive follows a speed command with its lag and slew limit", "[sim][world][winch]") {
+  World w(calm());
+  const DockPlantParams& dp = w.dock_params();
+  w.set_winch_speed(0.1);  // small: the first-order lag, not the slew limit (0.1 / 0.1 s = 1 m/s^2 < 2)
+  for (int i = 0; i < 1000; ++i) w.step(0.0001);  // one time constant
+  CHECK(w.winch_line_speed() == Approx(0.1 * (1 - std::exp(-1.0))).margin(0.002));
+  w.set_winch_speed(1.0);  // large: slew-limited at 2 m/s^2
+  const double v0 = w.winch_line_speed();
+  for (int i = 0; i < 10; ++i) w.step(0.01);
+  CHECK(w.winch_line_speed() - v0 == Approx(dp.drive_max_accel * 0.1).margin(0.01));
+}
+
+TEST_CASE("the brake engages after its delay and stops the drum at its deceleration", "[sim][world][winch]") {
+  World w(calm());
+  const DockPlantParams& dp = w.dock_params();
+  w.set_winch_speed(0.8);
+  for (int i = 0; i < 200; ++i) w.step(0.01);
+  REQUIRE(w.winch_line_speed() > 0.75);
+  w.set_winch_brake(true);
+  w.set_winch_speed(0.0);
+  double t_engaged = -1, t_stopped = -1;
+  const double t0 = w.time();
+  for (int i = 0; i < 300 && t_stopped < 0; ++i) {
+    w.step(0.001);
+    if (t_engaged < 0 && w.winch_brake_engaged()) t_engaged = w.time() - t0;
+    if (w.winch_line_speed() == 0.0) t_stopped = w.time() - t0;
+  }
+  CHECK(t_engaged == Approx(dp.brake_delay).margin(0.0015));
+  // During the delay the drive slows the drum at most at its slew limit, then the brake.
+  CHECK(t_stopped > dp.brake_delay);
+  CHECK(t_stopped < dp.brake_delay + 0.8 / dp.brake_decel + 0.002);
+}
+
+TEST_CASE("the cable is a spring: stretched by the weight, ringing at its natural frequency", "[sim][world][winch]") {
+  World w(calm());
+  const DockPlantParams& dp = w.dock_params();
+  for (int i = 0; i < 300; ++i) w.step(0.01);
+  const double k = dp.cable_ea / w.payout();
+  CHECK(w.cable_stretch() == Approx(dp.component_weight / k).margin(1e-5));
+  CHECK(w.line_pull() == Approx(dp.component_weight).margin(0.1));
+  // A brake stop from 0.1 m/s (not enough to slacken it): the pull rings at sqrt(k / m).
+  w.set_winch_speed(-0.1);
+  for (int i = 0; i < 100; ++i) w.step(0.01);
+  w.set_winch_brake(true);
+  w.set_winch_speed(0.0);
+  std::vector<double> t_up;  // upward crossings of the weight
+  double prev = w.line_pull();
+  for (int i = 0; i < 1000; ++i) {
+    w.step(0.0005);
+    const double p = w.line_pull();
+    if (prev < dp.component_weight && p >= dp.component_weight) t_up.push_back(w.time());
+    prev = p;
+  }
+  REQUIRE(t_up.size() >= 3);
+  const double m = dp.component_mass + dp.component_added_mass;
+  const double period = 2 * M_PI / std::sqrt(dp.cable_ea / w.payout() / m);
+  CHECK((t_up[2] - t_up[1]) == Approx(period).epsilon(0.05));
+}
+
+TEST_CASE("the Bar02 reads at 10 Hz, late by its conversions, quantised, with its noise", "[sim][world][winch]") {
+  World w(calm());
+  const DockPlantParams& dp = w.dock_params();
+  std::vector<DepthReading> r;
+  for (int i = 0; i < 60000; ++i) {  // 60 s at 1 kHz, the component still
+    w.step(0.001);
+    const auto& x = w.component_pressure();
+    if (x && (r.empty() || x->seq != r.back().seq)) r.push_back(*x);
+  }
+  CHECK(r.size() == Approx(600).margin(1));                                   // rate
+  CHECK(r[10].stamp - r[9].stamp == Approx(1.0 / dp.bar02_rate).margin(1e-6));
+  CHECK(r[10].ready - r[10].stamp == Approx(1.5 * dp.bar02_conversion + 0.001).margin(1e-6));  // D1 half, D2, read
+  const double step = dp.bar02_lsb / (1025 * 9.81);                           // 0.1 mm per 1 Pa
+  double n = 0, s = 0, s2 = 0;
+  for (auto& x : r) {
+    const double q = x.depth / step;
+    CHECK(std::abs(q - std::round(q)) < 1e-6);                                // on the output grid
+    const double e = x.depth - w.component_position().z();
+    n += 1, s += e, s2 += e * e;
+  }
+  const double sd = std::sqrt(s2 / n - (s / n) * (s / n));
+  CHECK(sd == Approx(dp.bar02_noise).epsilon(0.1));                          // 600 samples: +-6 % at 2 sigma
+  CHECK(std::abs(s / n) < 3 * dp.bar02_noise / std::sqrt(n) + step);          // unbiased
+}
+
+TEST_CASE("the platform motion sensor reports the heave rate late, noisy and with a drifting bias", "[sim][world][winch]") {
+  Scenario s = calm();
+  s.wave_hs = 1.25, s.wave_tp = 6.0;
+  DockPlantParams dp;
+  World none(s);
+  none.step(0.01);
+  CHECK_FALSE(none.platform_motion());  // the paper's dock: no motion sensor
+  dp.motion_sensor = true;
+  World w(s, {}, {}, dp);
+  std::vector<double> err;
+  World truth(s);  // the same sea, to read the true rate back in time
+  double e_now = 0, e_late = 0, n = 0;
+  std::vector<double> rates;
+  for (int i = 0; i < 30000; ++i) {
+    w.step(0.01);
+    truth.step(0.01);
+    if (i < 2) continue;
+    rates.push_back(truth.platform_heave_rate());
+    const auto& m = w.platform_motion();
+    REQUIRE(m);
+    const double at_latency = rates.size() > 2 ? rates[rates.size() - 3] : rates.back();
+    e_late += std::pow(m->heave_rate - at_latency, 2);
+    e_now += std::pow(m->heave_rate - truth.platform_heave_rate(), 2);
+    err.push_back(m->heave_rate - at_latency);
+    n += 1;
+  }
+  CHECK(e_late < e_now);  // it matches the motion 20 ms ago better than now
+  // Bias: the error's mean over a minute is not zero, and it drifts between minutes.
+  auto mean = [&](size_t a, size_t b) {
+    double x = 0;
+    for (size_t i = a; i < b; ++i) x += err[i];
+    return x / static_cast<double>(b - a);
+  };
+  const double m1 = mean(0, 6000), m4 = mean(18000, 24000);
+  INFO("bias over minute 1 " << m1 << " m/s, minute 4 " << m4 << " m/s");
+  CHECK(std::abs(m1 - m4) > 1e-4);
+  CHECK(std::abs(m1) < 5 * dp.motion_rate_bias);
 }
 
 TEST_CASE("the magnetometer sees the beacon's dipole at its frequency on top of the earth field", "[sim][world]") {

@@ -40,8 +40,9 @@ int poisson(Rng& rng, double mean) {
   return n;
 }
 
-// Vertical beam pattern: flat on axis, −3 dB at the edge of the fan (x = |φ| / (fov_v/2)).
-double vertical_pattern(double x) { return x > 1 ? 0.0 : std::exp(-std::numbers::ln2 * std::pow(x, 6)); }
+// Vertical beam pattern (two-way power) of x = |φ| / (fov_v/2): a Gaussian main lobe, −3 dB
+// at the edge of the nominal fan (x = 1), −12 dB at x = 2, cut at x = extent.
+double vertical_pattern(double x, double extent) { return x > extent ? 0.0 : std::exp(-std::numbers::ln2 * x * x); }
 
 class Checker {
  public:
@@ -68,6 +69,7 @@ void validate(const FlsConfig& c) {
   k.range("bins", c.bins, 1, 4096, "1..4096");
   if (!(c.fov_h > 0 && c.fov_h < pi)) k.fail("fov_h", c.fov_h, "(0, pi) rad");
   if (!(c.fov_v > 0 && c.fov_v < pi)) k.fail("fov_v", c.fov_v, "(0, pi) rad");
+  k.range("vertical_extent", c.vertical_extent, 1.0, 4.0, "1..4");
   k.positive("min_range", c.min_range);
   if (!(c.max_range > c.min_range && std::isfinite(c.max_range)))
     k.fail("max_range", c.max_range, "finite and > min_range");
@@ -102,7 +104,7 @@ FlsModel::FlsModel(const FlsConfig& cfg) : cfg_(cfg) {
   const int nb = cfg_.beams, nr = cfg_.bins;
   beam_width_ = cfg_.fov_h / nb;
   range_res_ = (cfg_.max_range - cfg_.min_range) / std::max(1, nr - 1);
-  half_fov_v_ = cfg_.fov_v / 2;
+  half_fov_v_ = std::min(0.49 * std::numbers::pi, cfg_.vertical_extent * cfg_.fov_v / 2);  // rendered extent
   sin_half_fov_v_ = std::sin(half_fov_v_);
 
   azimuths_.resize(nb);
@@ -149,7 +151,7 @@ FlsModel::FlsModel(const FlsConfig& cfg) : cfg_(cfg) {
   bv_of_sin_.resize(kBvSamples + 1);
   for (int i = 0; i <= kBvSamples; ++i) {
     const double phi = std::asin(std::min(1.0, static_cast<double>(i) / kBvSamples * sin_half_fov_v_));
-    bv_of_sin_[i] = static_cast<float>(vertical_pattern(phi / half_fov_v_));
+    bv_of_sin_[i] = static_cast<float>(vertical_pattern(phi / (cfg_.fov_v / 2), cfg_.vertical_extent));
   }
 
   exp_quantiles_.resize(1 << kExpBits);

@@ -69,6 +69,8 @@ FlsConfig fls_config_for(const Scenario& sc, FlsConfig c) {
   c.stripe_count = sc.sonar_stripes;
   c.spikes_per_ping = sc.sonar_spikes;
   c.dvl_burst_probability = sc.dvl_interference;
+  c.echo_loss_db_per_m = sc.sonar_echo_loss;
+  c.noise_growth_db_per_m = sc.sonar_noise_growth;
   return c;
 }
 
@@ -153,14 +155,15 @@ void FlsSceneBuilder::build(const WorldPoses& w, const SensorMount& mount, FlsSc
     double d_s = d_w - n_w.dot(s2w.translation());
     out.planes.push_back({n_s, d_s, refl});
   };
-  plane({0, 0, -1}, -sc_.seabed_depth, 0.35);  // seabed, facing up
+  plane({0, 0, -1}, -sc_.seabed_depth, static_cast<float>(sc_.seabed_reflectivity));  // seabed, facing up
   if (sc_.pool) {
     const double hl = sc_.pool_length / 2, hw = sc_.pool_width / 2;
     const auto& c = sc_.pool_center;
-    plane({1, 0, 0}, c.x() - hl, 0.8);    // south wall facing north
-    plane({-1, 0, 0}, -(c.x() + hl), 0.8);
-    plane({0, 1, 0}, c.y() - hw, 0.8);
-    plane({0, -1, 0}, -(c.y() + hw), 0.8);
+    const auto wr = static_cast<float>(sc_.pool_wall_reflectivity);
+    plane({1, 0, 0}, c.x() - hl, wr);    // south wall facing north
+    plane({-1, 0, 0}, -(c.x() + hl), wr);
+    plane({0, 1, 0}, c.y() - hw, wr);
+    plane({0, -1, 0}, -(c.y() + hw), wr);
   }
 }
 
@@ -188,6 +191,10 @@ CameraScene build_camera_scene(const Scenario& sc, const DockGeometry& g, const 
   s.env.backscatter = sc.backscatter;
   s.env.ambient = sc.ambient * std::exp(-0.1 * s.camera_depth);  // daylight fades with depth
   s.env.sun_glints = sc.sun_glints;
+  s.env.led_intensity = sc.led_power;
+  s.env.forward_scatter = sc.forward_scatter;
+  s.env.auto_exposure = sc.auto_exposure;
+  s.env.halo = sc.led_halo;
   return s;
 }
 

@@ -3,6 +3,7 @@
 // vehicle's and the dock's sensor topics plus the ground truth.
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <mutex>
 #include <thread>
 
@@ -26,7 +27,12 @@ class WorldComponent : public Component {
         .range(20, 2000)
         .read_only()
         .add_double("nav_rate", 10.0, "Hz", "navigation state rate").range(1, 200).read_only()
-        .add_double("pressure_rate", 10.0, "Hz", "pressure sensor rate (vehicle and component)").range(1, 200).read_only()
+        .add_double("pressure_rate", 10.0, "Hz", "vehicle pressure sensor rate").range(1, 200).read_only()
+        .add_double("component_pressure_rate", DockPlantParams{}.bar02_rate, "Hz", "the docking component's Bar02: readings started per second (each published when ready, stamped with its measurement time)")
+        .range(1, 25).read_only()
+        .add_string("dock_sensors", std::string("pressure"), "the dock's sensors: pressure (the component's Bar02 only, as the paper's dock) or pressure+imu (plus a motion sensor on the platform, in winch/feedback)")
+        .choices({"pressure", "pressure+imu"}).read_only()
+        .add_bool("wave_pressure", false, "the waves' dynamic pressure reaches the component's Bar02 (linear wave theory)").read_only()
         .add_double("magnetometer_rate", 100.0, "Hz", "magnetometer rate").range(1, 1000).read_only()
         .add_double("truth_rate", 20.0, "Hz", "ground truth rate").range(1, 1000).read_only()
         .add_double("winch_rate", 100.0, "Hz", "winch feedback rate (the winch controller's loop)").range(1, 1000).read_only()
@@ -41,7 +47,8 @@ class WorldComponent : public Component {
         .add_double("battery_voltage", 25.2, "V", "the dock's battery voltage").range(0, 60);
   }
 
-  explicit WorldComponent(Context& ctx) : ctx_(ctx), world_(load_scenario(ctx.params().get<std::string>("scenario"))) {
+  explicit WorldComponent(Context& ctx)
+      : ctx_(ctx), world_(load_scenario(ctx.params().get<std::string>("scenario")), {}, {}, dock_params(ctx.params())) {
     const auto vns = ctx.params().get<std::string>("vehicle_ns");
     const auto dns = ctx.params().get<std::string>("dock_ns");
     clock_pub_ = ctx.publisher(topics::kClock);
@@ -88,6 +95,14 @@ class WorldComponent : public Component {
   }
 
  private:
+  static DockPlantParams dock_params(Params& p) {
+    DockPlantParams d;
+    d.bar02_rate = p.get<double>("component_pressure_rate");
+    d.motion_sensor = p.get<std::string>("dock_sensors") == "pressure+imu";
+    d.bar02_wave_pressure = p.get<bool>("wave_pressure");
+    return d;
+  }
+
   template <class T>
   void stamp(T& msg, int64_t t, const char* frame) {
     msg.header.stamp_ns = t;
@@ -133,7 +148,21 @@ class WorldComponent : public Component {
         return msg;
       };
       press_pub_->publish(pressure(world_.vehicle_pressure_depth(), "vehicle"));
-      comp_press_pub_->publish(pressure(world_.component_pressure_depth(), "component"));
+    }
+    // The Bar02: each reading when it is ready, stamped with its measurement time.
+    if (const auto& r = world_.component_pressure(); r && r->seq != comp_press_seq_) {
+      comp_press_seq_ = r->seq;
+      auto msg = make_msg<m::Pressure>();
+      stamp(*msg, static_cast<int64_t>(std::llround(r->stamp * 1e9)), "component");
+      msg->depth = r->depth;
+      msg->water_density = 1025;
+      msg->surface_pressure = 101325;
+      msg->pressure = 101325 + 1025 * 9.81 * r->depth;
+      msg->temperature = 22;
+      const double sd = world_.dock_params().bar02_noise;
+      msg->depth_variance = sd * sd;
+      msg->pressure_variance = std::pow(1025 * 9.81 * sd, 2);
+      comp_press_pub_->publish(std::move(msg));
     }
     if (every("magnetometer_rate")) {
       auto b = world_.magnetometer();
@@ -148,8 +177,10 @@ class WorldComponent : public Component {
       msg->payout = world_.payout();
       msg->line_speed = world_.winch_line_speed();
       msg->line_pull = world_.line_pull();
-      msg->platform_heave = -world_.platform_heave();  // the motion sensor reports up positive
-      msg->platform_heave_rate = world_.platform_heave_rate();
+      // The platform motion sensor's output (up positive), NaN without one.
+      const auto& mo = world_.platform_motion();
+      msg->platform_heave = mo ? mo->heave : NAN;
+      msg->platform_heave_rate = mo ? mo->heave_rate : NAN;
       msg->latch_switch = world_.latched();
       msg->magnet_on = world_.magnet_on();
       msg->kill_switch = ctx_.params().get<bool>("kill_switch");
@@ -237,6 +268,7 @@ class WorldComponent : public Component {
   std::atomic<bool> stop_{false};
   std::thread thread_;
   double phys_rate_ = 100;
+  uint64_t comp_press_seq_ = 0;
   std::shared_ptr<Publisher<m::Clock>> clock_pub_;
   std::shared_ptr<Publisher<m::NavState>> nav_pub_;
   std::shared_ptr<Publisher<m::Pressure>> press_pub_, comp_press_pub_;

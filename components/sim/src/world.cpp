@@ -31,12 +31,11 @@ double segment_distance(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1, co
 
 Eigen::Vector3d VehicleState::v_ned() const { return yaw_rotation(yaw) * v; }
 
-World::World(const Scenario& sc, const DockGeometry& geom, const VehicleParams& vp)
-    : sc_(sc), geom_(geom), vp_(vp), rng_(sc.seed), beacon_hz_(sc.beacon_hz), beacon_moment_(sc.beacon_moment) {
+World::World(const Scenario& sc, const DockGeometry& geom, const VehicleParams& vp, const DockPlantParams& dp)
+    : sc_(sc), geom_(geom), vp_(vp), rng_(sc.seed), dp_(dp), dock_rng_(sc.seed ^ 0x5eed'd0c4'ba02ull),
+      beacon_hz_(sc.beacon_hz), beacon_moment_(sc.beacon_moment) {
   veh_.p = sc.vehicle_start;
   veh_.yaw = sc.vehicle_yaw;
-  payout_ = sc.component_depth;
-  comp_p_ = Eigen::Vector3d(sc.dock_ne.x(), sc.dock_ne.y(), sc.component_depth);
   // JONSWAP spectrum (gamma 3.3) sampled at 40 frequencies, random phases (seeded).
   if (sc.wave_hs > 0) {
     const double wp = 2 * M_PI / sc.wave_tp, gamma = 3.3;
@@ -62,6 +61,15 @@ World::World(const Scenario& sc, const DockGeometry& geom, const VehicleParams& 
   std::normal_distribution<double> bias(0, 2e-7);
   mag_bias_ = {bias(rng_), bias(rng_), bias(rng_)};
   yaw_bias_ = n01_(rng_) * 0.002;
+  // The component hangs at rest on the stretched cable at component_depth below the
+  // platform (the platform's heave at t = 0 offsets it, as at sea).
+  const double k = dp_.cable_ea / std::max(sc.component_depth, 0.3);
+  payout_ = sc.component_depth - dp_.component_weight / k;
+  comp_p_ = Eigen::Vector3d(sc.dock_ne.x(), sc.dock_ne.y(), platform_position().z() + sc.component_depth);
+  comp_v_.z() = -platform_heave_rate();
+  line_pull_ = dp_.component_weight;
+  std::normal_distribution<double> n(0, 1);
+  motion_bias_ = dp_.motion_rate_bias * n(dock_rng_);
 }
 
 double World::wave_elevation(const Eigen::Vector2d& ne) const {
@@ -84,6 +92,12 @@ void World::set_setpoint(const Setpoint& sp) {
 }
 
 void World::set_winch_speed(double s) { winch_speed_cmd_ = s; }
+
+void World::set_winch_brake(bool on) {
+  if (on && !winch_brake_) brake_since_ = t_;
+  if (!on) brake_engaged_ = false;  // released at once (the drive holds the load)
+  winch_brake_ = on;
+}
 
 Eigen::Vector4d World::pilot_force(const Setpoint& sp, double dt) {
   const double vmax = sp.max_speed > 0 ? std::min(sp.max_speed, vp_.max_speed) : vp_.max_speed;
@@ -174,13 +188,17 @@ void World::step_vehicle(double dt) {
 }
 
 void World::step_dock(double dt) {
-  // Winch plant: speed follows the command with an acceleration limit; payout bounded by the cable.
-  const double max_speed = 1.0, max_acc = 2.0;  // [m/s], [m/s^2]: an active-heave-compensation class drive
-  double want = clamp(winch_speed_cmd_, max_speed);
-  // The drum brake overrides the drive and stops the drum much faster than the motor can.
-  const double brake_dec = 20.0;  // [m/s^2]
-  if (winch_brake_) winch_speed_ -= std::clamp(winch_speed_, -brake_dec * dt, brake_dec * dt);
-  else winch_speed_ += std::clamp(want - winch_speed_, -max_acc * dt, max_acc * dt);
+  // Drum drive: first-order speed response, slew and speed limits. The brake engages
+  // brake_delay after it is commanded and then stops the drum at brake_decel, whatever the
+  // drive does; a stopped, braked drum stays stopped.
+  if (winch_brake_ && !brake_engaged_ && t_ + dt >= brake_since_ + dp_.brake_delay - 1e-9) brake_engaged_ = true;
+  if (brake_engaged_) {
+    winch_speed_ -= std::clamp(winch_speed_, -dp_.brake_decel * dt, dp_.brake_decel * dt);
+  } else {
+    const double want = clamp(winch_speed_cmd_, dp_.drive_max_speed);
+    const double acc = (want - winch_speed_) / std::max(dp_.drive_time_constant, dt);
+    winch_speed_ += clamp(acc, dp_.drive_max_accel) * dt;
+  }
   payout_ += winch_speed_ * dt;
   if (payout_ < 0.3) payout_ = 0.3, winch_speed_ = std::max(0.0, winch_speed_);
   if (payout_ > sc_.cable_length) payout_ = sc_.cable_length, winch_speed_ = std::min(0.0, winch_speed_);
@@ -197,13 +215,109 @@ void World::step_dock(double dt) {
   Eigen::Vector2d cur = sc_.current_ne + current_fluct_;
   const double area = geom_.enclosure_diameter * geom_.enclosure_height, weight = 60.0;
   Eigen::Vector2d drag = 0.5 * kRho * 1.0 * area * cur.norm() * cur / weight;  // tan(angle) along the current
-  Eigen::Vector3d target(plat.x() + drag.x() * payout_, plat.y() + drag.y() * payout_, plat.z() + payout_);
-  Eigen::Vector3d prev = comp_p_;
-  comp_p_.head<2>() += (target.head<2>() - comp_p_.head<2>()) * std::min(1.0, dt / 2.0);
-  comp_p_.z() = target.z();
-  Eigen::Vector3d v_prev = comp_v_;
-  comp_v_ = (comp_p_ - prev) / dt;
-  comp_acc_z_ = (comp_v_.z() - v_prev.z()) / dt;
+  Eigen::Vector2d target(plat.x() + drag.x() * payout_, plat.y() + drag.y() * payout_);
+  const Eigen::Vector2d prev = comp_p_.head<2>();
+  comp_p_.head<2>() += (target - comp_p_.head<2>()) * std::min(1.0, dt / 2.0);
+  comp_v_.head<2>() = (comp_p_.head<2>() - prev) / dt;
+  const double z_prev = comp_p_.z();
+  step_cable(dt);
+  step_dock_sensors(dt, z_prev);
+}
+
+// Vertical: the component (and a latched vehicle) on the cable, a spring-damper from the
+// drum's payout below the heaving platform that only pulls, with the weight in water and
+// the heave drag. Sub-stepped (semi-implicit Euler) well below the cable's period.
+void World::step_cable(double dt) {
+  const double mass = dp_.component_mass + dp_.component_added_mass + (latched_ ? vp_.mass + vp_.added_mass_heave : 0.0);
+  const double weight = dp_.component_weight - (latched_ ? vp_.buoyancy : 0.0);
+  const double k = dp_.cable_ea / std::max(payout_, 0.3);
+  const double c = 2 * dp_.cable_damping_ratio * std::sqrt(k * mass);
+  const double drag = 0.5 * kRho * dp_.component_cd * M_PI * std::pow(geom_.enclosure_diameter / 2, 2);
+  const int n = std::max(1, static_cast<int>(std::ceil(dt / 0.001)));
+  const double h = dt / n, v_plat = -platform_heave_rate();  // down positive
+  const double z_top0 = platform_position().z() + payout_ - winch_speed_ * dt;  // where the step started
+  const double v0 = comp_v_.z();
+  double z = comp_p_.z(), v = comp_v_.z(), pull = 0;
+  for (int i = 1; i <= n; ++i) {
+    const double z_top = z_top0 + (v_plat + winch_speed_) * h * i;
+    const double s = z - z_top, s_dot = v - (v_plat + winch_speed_);
+    pull = std::max(0.0, k * s + c * s_dot);
+    const double a = (weight - pull - drag * v * std::abs(v)) / mass;
+    v += a * h;
+    z += v * h;
+  }
+  comp_p_.z() = z;
+  comp_v_.z() = v;
+  comp_acc_z_ = (v - v0) / dt;
+  line_pull_ = pull;
+}
+
+double World::heave_up_at(double t) const {
+  double x = sc_.dock_ne.x() * std::cos(sc_.wave_dir) + sc_.dock_ne.y() * std::sin(sc_.wave_dir);
+  double eta = 0;
+  for (auto& c : waves_) eta += c.a * std::cos(c.w * t - c.k * x + c.phase);
+  return eta;
+}
+
+double World::heave_rate_at(double t) const {
+  double x = sc_.dock_ne.x() * std::cos(sc_.wave_dir) + sc_.dock_ne.y() * std::sin(sc_.wave_dir);
+  double eta_dot = 0;
+  for (auto& c : waves_) eta_dot += -c.a * c.w * std::sin(c.w * t - c.k * x + c.phase);
+  return eta_dot;
+}
+
+// Linear wave theory, deep water: the dynamic pressure at depth z is rho g a e^(-k z) cos(.)
+// per component, read by a pressure sensor as that much extra depth.
+double World::wave_pressure_head(double depth) const {
+  const Eigen::Vector2d ne = comp_p_.head<2>();
+  double x = ne.x() * std::cos(sc_.wave_dir) + ne.y() * std::sin(sc_.wave_dir);
+  double head = 0;
+  for (auto& c : waves_) head += c.a * std::exp(-c.k * std::max(0.0, depth)) * std::cos(c.w * t_ - c.k * x + c.phase);
+  return head;
+}
+
+// The dock's sensors on simulated time (t_ is the start of this step, t_ + dt its end).
+void World::step_dock_sensors(double dt, double z_prev) {
+  std::normal_distribution<double> n01(0, 1);
+  const double t1 = t_ + dt;
+  // Bar02: a reading starts every 1/bar02_rate; D1 (pressure) averages over one
+  // conversion, its middle is the measurement time; D2 (temperature) follows, then the read.
+  if (bar02_pending_t_ < 0 && t1 >= bar02_next_ - 1e-9) {
+    bar02_pending_t_ = bar02_next_ + 0.5 * dp_.bar02_conversion;
+    bar02_captured_ = false;
+    bar02_next_ += 1.0 / dp_.bar02_rate;
+    if (bar02_next_ < t1) bar02_next_ = t1;  // a rate above the step rate: one reading per step
+  }
+  if (bar02_pending_t_ >= 0 && !bar02_captured_ && t1 >= bar02_pending_t_ - 1e-9) {
+    const double w = dt > 0 ? std::clamp((bar02_pending_t_ - t_) / dt, 0.0, 1.0) : 1.0;
+    double z = z_prev + w * (comp_p_.z() - z_prev);
+    if (dp_.bar02_wave_pressure) z += wave_pressure_head(z);
+    const double pa = kRho * kG * (z + dp_.bar02_noise * n01(dock_rng_));  // gauge pressure [Pa]
+    bar02_pending_z_ = std::round(pa / dp_.bar02_lsb) * dp_.bar02_lsb / (kRho * kG);
+    bar02_captured_ = true;
+  }
+  const double ready = bar02_pending_t_ + 1.5 * dp_.bar02_conversion + 0.001;  // the rest of D1, D2, I2C read
+  if (bar02_captured_ && t1 >= ready - 1e-9) {
+    const uint64_t seq = bar02_ ? bar02_->seq + 1 : 1;
+    bar02_ = DepthReading{bar02_pending_t_, ready, bar02_pending_z_, seq};
+    bar02_pending_t_ = -1;
+    bar02_captured_ = false;
+  }
+  // Platform motion sensor: the motion as it was motion_latency ago, a drifting
+  // (Gauss-Markov) heave-rate bias whose integral, bounded by the sensor's own high-pass
+  // (5 s), also offsets the heave, and white noise on both.
+  if (dp_.motion_sensor) {
+    const double beta = std::exp(-dt / dp_.motion_bias_time);
+    motion_bias_ = beta * motion_bias_ + dp_.motion_rate_bias * std::sqrt(1 - beta * beta) * n01(dock_rng_);
+    motion_heave_bias_ += (motion_bias_ - motion_heave_bias_ / 5.0) * dt;
+    if (t1 >= motion_next_ - 1e-9) {
+      motion_next_ = std::max(motion_next_ + 1.0 / dp_.motion_rate, t1);
+      const double tm = t1 - dp_.motion_latency;
+      const uint64_t seq = motion_ ? motion_->seq + 1 : 1;
+      motion_ = MotionReading{t1, heave_up_at(tm) + motion_heave_bias_ + dp_.motion_heave_noise * n01(dock_rng_),
+                              heave_rate_at(tm) + motion_bias_ + dp_.motion_rate_noise * n01(dock_rng_), seq};
+    }
+  }
 }
 
 void World::check_contact() {
@@ -254,26 +368,14 @@ NavEstimate World::nav() {
   return n;
 }
 
-double World::line_pull() const {
-  // The component's weight in water (about 60 N), plus a latched vehicle's (it floats: a
-  // little less), plus what it takes to accelerate them with the cable.
-  double w = 60.0 + (latched_ ? -vp_.buoyancy : 0.0);
-  double mass = 12.0 + (latched_ ? vp_.mass + vp_.added_mass_heave : 0.0);
-  return std::max(0.0, w - mass * comp_acc_z_);
-}
+double World::line_pull() const { return line_pull_; }
 
-double World::platform_heave_rate() const {
-  double eta_dot = 0;
-  double x = sc_.dock_ne.x() * std::cos(sc_.wave_dir) + sc_.dock_ne.y() * std::sin(sc_.wave_dir);
-  for (auto& c : waves_) eta_dot += -c.a * c.w * std::sin(c.w * t_ - c.k * x + c.phase);
-  return eta_dot;
-}
+double World::cable_stretch() const { return comp_p_.z() - (platform_position().z() + payout_); }
+
+double World::platform_heave_rate() const { return heave_rate_at(t_); }
 
 double World::vehicle_pressure_depth() { return veh_.p.z() + 0.01 * n01_(rng_); }
-double World::component_pressure_depth() {
-  // Bar02: 0.16 mm resolution, about 2 mm noise in practice.
-  return std::round((comp_p_.z() + 0.002 * n01_(rng_)) / 0.00016) * 0.00016;
-}
+double World::component_pressure_depth() { return bar02_ ? bar02_->depth : std::nan(""); }
 
 Eigen::Vector3d World::magnetometer() {
   // Earth field in NED (about 44 uT, eastern Mediterranean) plus the beacon dipole.

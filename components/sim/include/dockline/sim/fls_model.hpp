@@ -18,8 +18,10 @@
 // in range (σ = 0.5 bin). Two-way spreading is taken as compensated by the sonar's
 // time-varying gain; echo_loss_db_per_m is what the TVG leaves (absorption it does not
 // fully undo), while the TVG amplifies the receiver noise: the noise floor grows by
-// noise_growth_db_per_m. Bv is the vertical beam pattern: 1 on axis, −3 dB at ±fov_v/2,
-// nothing beyond (the detector assumes |φ| ≤ fov_v/2).
+// noise_growth_db_per_m. Bv is the vertical beam pattern, a Gaussian main lobe: 1 on axis,
+// −3 dB at ±fov_v/2 (the nominal fan), −12 dB at ±fov_v, nothing beyond ±vertical_extent ·
+// fov_v/2 (default 1: cut at the nominal fan; 2 lets a strong target just outside it show,
+// as on a real sonar, but see the README's "Table 3" on what that did to the mission).
 //
 // Planes (seabed, walls): per beam, the vertical fan's intersection with the plane; a
 // Lambert-like patch P = source_level · reflectivity · sin²(grazing) · patch area /
@@ -43,7 +45,8 @@ struct FlsConfig {
   int beams = 512;                    // [-] 1..2048
   int bins = 500;                     // [-] 1..4096
   double fov_h = 130.0 * std::numbers::pi / 180;  // [rad] horizontal field of view, (0, pi)
-  double fov_v = 20.0 * std::numbers::pi / 180;   // [rad] vertical field of view, (0, pi)
+  double fov_v = 20.0 * std::numbers::pi / 180;   // [rad] vertical field of view (-3 dB), (0, pi)
+  double vertical_extent = 1.0;       // [-] 1..4: the main lobe is rendered out to this × fov_v/2
   double min_range = 0.5;             // [m] centre of bin 0, > 0
   double max_range = 60.0;            // [m] centre of the last bin, > min_range
   double sound_speed = 1500.0;        // [m/s] > 0
