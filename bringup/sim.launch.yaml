@@ -2,16 +2,21 @@
 # Vision camera), the vehicle computer (bringup/vehicle.launch.yaml) and the dock
 # computer (bringup/dock.launch.yaml), as separate processes that talk only over DDS
 # on loopback. `dockline mission run` launches this file.
-#   dockline launch bringup/sim.launch.yaml [scenario:=...] [speed:=2.0]
+#   dockline launch bringup/sim.launch.yaml 'last_known_dock:=[N, E, D]' dock_depth:=D [scenario:=...] [speed:=2.0]
 # camera_fps is the camera's wall-clock frame rate: 4 Hz of simulated time × speed.
+# What the vehicle is told of the dock (last_known_dock, dock_depth) is the operator's
+# belief and has no default: a default would be the default scenario's truth.
+# `dockline mission run` gives sim::operator_briefing's (errors drawn from the seed).
+# dock_set_depth is the depth the dock is told to hold (the scenario's component depth).
 launch:
   - arg: {name: scenario, default: "$(find dockline)/config/scenarios/default.yaml"}
   - arg: {name: speed, default: "2.0"}
   - arg: {name: camera_fps, default: "8.0"}
   - arg: {name: vehicle_ns, default: vehicle}
   - arg: {name: dock_ns, default: dock}
-  - arg: {name: dock_depth, default: "2.5"}
-  - arg: {name: last_known_dock, default: "[0.0, 0.0, 2.5]"}
+  - arg: {name: dock_depth, description: "the operator's believed depth of the docking component [m] (vehicle)"}
+  - arg: {name: last_known_dock, description: "the operator's believed [north, east, depth] of the dock [m] (vehicle)"}
+  - arg: {name: dock_set_depth, default: "2.5", description: "depth set-point of the docking component [m] (dock)"}
   - arg: {name: use_roi, default: "true"}
   - arg: {name: autostart, default: "false"}
   - env: {name: CYCLONEDDS_URI, value: "file://$(find dockline)/config/dds/loopback.xml"}
@@ -33,4 +38,4 @@ launch:
         autostart: $(var autostart)
   - include:
       file: dock.launch.yaml
-      args: {ns: $(var dock_ns), sim_time: "true", start_mode: standby, target_depth: $(var dock_depth), beacon_on: "true", magnet_on: "true"}
+      args: {ns: $(var dock_ns), sim_time: "true", start_mode: standby, target_depth: $(var dock_set_depth), beacon_on: "true", magnet_on: "true"}

@@ -5,7 +5,7 @@
 #   navigation fusion + EM locator + guidance  (small messages only)
 # The same file runs at sea and in SIL (bringup/sim.launch.yaml sets sonar_backend:=sim,
 # sim_time:=true and the simulated camera's address).
-#   dockline launch bringup/vehicle.launch.yaml camera:=192.168.10.20 sonar_backend:=...
+#   dockline launch bringup/vehicle.launch.yaml camera:=192.168.10.20 sonar_backend:=... 'last_known_dock:=[N, E, D]' dock_depth:=D
 launch:
   - arg: {name: vehicle_ns, default: vehicle}
   - arg: {name: sim_time, default: "false", choices: ["true", "false"], description: "follow /clock (SIL)"}
@@ -16,8 +16,10 @@ launch:
   - arg: {name: vehicle_config, default: "$(find dockline)/config/vehicle.yaml", description: "the vehicle's sensor mounts"}
   - arg: {name: scenario, default: "$(find dockline)/config/scenarios/default.yaml", description: "sim sonar backend only"}
   - arg: {name: sonar_range, default: "60.0"}
-  - arg: {name: dock_depth, default: "2.5", description: "expected depth of the docking component [m]"}
-  - arg: {name: last_known_dock, default: "[0.0, 0.0, 2.5]", description: "[north, east, depth] of the dock [m]"}
+  # The operator's briefing: where the dock is believed to be. No defaults, so that no
+  # launch quietly starts from a guess (or, in SIL, from the default scenario's truth).
+  - arg: {name: dock_depth, description: "believed depth of the docking component [m] (fusion's FLS-only fixes)"}
+  - arg: {name: last_known_dock, description: "believed [north, east, depth] of the dock [m] (guidance)"}
   - arg: {name: use_roi, default: "true"}
   - arg: {name: autostart, default: "false", description: "start the docking mission without a START command"}
   - container:
@@ -50,7 +52,9 @@ launch:
       sim_time: $(var sim_time)
       respawn: true
       components:
-        - {type: fusion::Fusion, name: fusion, params_file: $(var vehicle_config), params: {dock_depth: $(var dock_depth)}}
+        # fls_half_aperture_deg: the window's vertical reach about level; the sonar's 20° fan is
+        # tilted 5° down (15° below level), with margin for pitch (README "Table 3").
+        - {type: fusion::Fusion, name: fusion, params_file: $(var vehicle_config), params: {dock_depth: $(var dock_depth), fls_half_aperture_deg: 25.0}}
         - {type: em_locator::EmLocator, name: em_locator}
         - type: guidance::Guidance
           name: guidance

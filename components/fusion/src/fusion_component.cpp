@@ -30,6 +30,7 @@ class FusionComponent : public Component {
         .add_double("roi_half_width", 0.6, "m", "half width w of the ROI window (eq. 14)").range(0.01, 10)
         .add_double("fls_half_aperture_deg", 10.0, "deg", "FLS vertical half aperture (eq. 16)").range(1, 45).read_only()
         .add_double("registration_tol_deg", 3.0, "deg", "|theta_c - theta_s| accepted as the same object").range(0.1, 30)
+        .add_double("fuse_max_range", 10.0, "m", "FLS-FLC fixes only from sonar objects this close (the near field; farther it is the platform)").range(1, 200)
         .add_double("led_max_age", 0.6, "s", "LED detections older than this are not fused with a ping").range(0, 10)
         .add_double("sigma_range", 0.05, "m", "sonar range noise").range(0.001, 10)
         .add_double("sigma_azimuth_deg", 0.5, "deg", "sonar azimuth noise").range(0.01, 20)
@@ -124,6 +125,7 @@ class FusionComponent : public Component {
     FixConfig fc;
     fc.mounts = mounts_;
     fc.fls_half_aperture = p.get<double>("fls_half_aperture_deg") * kDeg;
+    fc.fuse_max_range = p.get<double>("fuse_max_range");
     return fc;
   }
 
@@ -161,9 +163,14 @@ class FusionComponent : public Component {
     // FLS-FLC when a fresh LED blob registers with the sonar return; else FLS only.
     if (K && leds && !seq_view(leds->detections).empty() &&
         std::abs(static_cast<double>(d.header.stamp_ns - leds->header.stamp_ns)) * 1e-9 <= p.get<double>("led_max_age")) {
-      const auto& led = seq_view(leds->detections)[0];
+      // Every blob in the window is tried: the one that registers best with the sonar wins.
+      std::vector<Eigen::Vector2d> px;
+      for (const auto& l : seq_view(leds->detections)) px.emplace_back(l.u, l.v);
       Eigen::Vector3d pc;
-      if (auto f = fixes_->fls_flc(s, led.u, led.v, *K, pose, t, &pc)) {
+      int chosen = -1;
+      const SonarReturn near{fixes_->centre_range(best->range, best->range_extent), best->azimuth};
+      if (auto f = fixes_->fls_flc_best(near, px, *K, pose, t, &chosen, &pc)) {
+        const auto& led = seq_view(leds->detections)[static_cast<std::size_t>(chosen)];
         publish_fix(d.header.stamp_ns, dockline_msgs_msg_dds__DockFix__SOURCE_FLS_FLC, &pc, *f, pose, s.range, s.azimuth,
                     led.elevation);
         return;
