@@ -49,6 +49,7 @@ dockline_test(int_runtime integration/test_runtime.cpp)
 dockline_test(int_sim integration/test_sim.cpp LOCK sim_world)
 # One GigE Vision camera at a time may serve on 127.0.0.1.
 dockline_test(int_sim_camera integration/test_sim_camera.cpp LOCK gige_camera)
+target_link_libraries(int_sim_camera PRIVATE dockline_sim)  # a direct render to compare with
 dockline_test(int_camera_driver integration/test_camera_driver.cpp LOCK gige_camera)
 target_link_libraries(int_camera_driver PRIVATE dockline_camera_driver_lib)
 dockline_test(int_perception_sil integration/test_perception_sil.cpp LOCK gige_camera)

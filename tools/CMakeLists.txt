@@ -7,7 +7,9 @@ add_executable(dockline
   cli/cmd_snapshot.cpp
   cli/bench_sim.cpp
   cli/bench_perception.cpp
+  cli/approach.cpp
   cli/eval_perception.cpp
+  cli/eval_table3.cpp
   cli/cmd_scenario.cpp
   cli/cmd_mission.cpp
   cli/plot_trajectory.cpp

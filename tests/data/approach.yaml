@@ -1,9 +1,10 @@
-# Test scenario: the vehicle 12 m from the docking component, level with it, clear calm water.
+# Test scenario: the vehicle 9 m from the docking component (the near field, where FLS-FLC
+# fuses), level with it, clear calm water.
 name: approach (tests)
 seed: 6
 duration: 600
 vehicle:
-  start: {north: -12.0, east: 1.0, depth: 2.5, yaw_deg: 0.0}
+  start: {north: -9.0, east: 1.0, depth: 2.5, yaw_deg: 0.0}
 dock: {north: 0.0, east: 0.0, component_depth: 2.5}
 waves: {hs: 0.0}
 current: {north: 0.0, east: 0.0}

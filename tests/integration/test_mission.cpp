@@ -1,8 +1,11 @@
 // The docking mission end to end in SIL: simulator, simulated GigE camera, the vehicle's
 // and the dock's processes over DDS (`dockline mission run`, a scenario starting 10 m in
-// front of the dock). The full Monte Carlo is a command, not a test.
+// front of the dock); the operator's briefing the vehicle gets (`--dry-run`); and the
+// verdict's rules (mission_verdict.hpp, in-process). The full Monte Carlo is a command,
+// not a test.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -11,50 +14,148 @@
 #include <opencv2/imgcodecs.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include "../../tools/cli/mission_verdict.hpp"  // header-only: the verdict's rules, tested in-process
 #include "test_support.hpp"
 
 using namespace dockline::testing;
+using dockline::cli::mission_verdict;
 
 namespace {
-std::map<std::string, std::string> last_line_values(const std::string& out, const std::string& tag) {
+// The last line of `out` that starts with `prefix`, and its key=value words.
+std::string last_line_starting(const std::string& out, const std::string& prefix) {
+  std::istringstream in(out);
+  std::string last;
+  for (std::string l; std::getline(in, l);)
+    if (l.rfind(prefix, 0) == 0) last = l;
+  return last;
+}
+std::map<std::string, std::string> values_of(const std::string& line) {
   std::map<std::string, std::string> kv;
-  auto p = out.rfind(tag + " ");
-  if (p == std::string::npos) return kv;
-  std::istringstream in(out.substr(p + tag.size(), out.find('\n', p) - p - tag.size()));
+  std::istringstream in(line);
   for (std::string w; in >> w;) {
     auto eq = w.find('=');
     if (eq != std::string::npos) kv[w.substr(0, eq)] = w.substr(eq + 1);
   }
   return kv;
 }
+std::string text_of(const std::string& path) {
+  std::ifstream f(path);
+  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+// The launch arguments `mission run --dry-run` would start the system with.
+std::map<std::string, std::string> dry_run_briefing(const std::string& scenario, const std::string& dir,
+                                                    const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> argv{dockline_bin(), "mission", "run", "--scenario", scenario, "--report", dir, "--dry-run"};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  Child c(argv);
+  REQUIRE(c.wait_exit(60) == 0);
+  const std::string line = last_line_starting(c.output(), "mission: dry run: ");
+  REQUIRE_FALSE(line.empty());
+  std::map<std::string, std::string> kv;
+  for (const char* k : {"last_known_dock:=", "dock_depth:=", "dock_set_depth:="}) {
+    auto p = line.find(std::string(" ") + k);
+    REQUIRE(p != std::string::npos);
+    p += 1 + std::string(k).size();
+    // last_known_dock's value is "[n, e, d]" (spaces inside the brackets)
+    auto end = line[p] == '[' ? line.find(']', p) + 1 : line.find(' ', p);
+    kv[k] = line.substr(p, end == std::string::npos ? std::string::npos : end - p);
+  }
+  return kv;
+}
 }  // namespace
 
-TEST_CASE("a short SIL mission docks: latched gently, within the magnet's reach, with a report", "[mission][sil]") {
+TEST_CASE("a short SIL mission docks: guidance and the truth agree, gently, within the magnet's reach, with a report",
+          "[mission][sil]") {
   CameraLock camera;  // the simulated camera serves on 127.0.0.1
   TempDir dir;
   const std::string report = dir.path() + "/report";
   Child c({dockline_bin(), "mission", "run", "--scenario", source_dir() + "/tests/data/mission_short.yaml", "--speed",
            "2", "--report", report, "--timeout", "600"});
-  REQUIRE(c.wait_exit(700) == 0);
+  const auto exit_code = c.wait_exit(700);
   INFO(c.output());
-  auto kv = last_line_values(c.output(), "mission");
+  REQUIRE(exit_code == 0);
+  const std::string line = last_line_starting(c.output(), "mission result=");
+  // One line, its fields in this order.
+  CHECK_THAT(line, Catch::Matches("mission result=\\S+ guidance=\\S+ truth=\\S+ time_s=\\S+ final_offset_m=\\S+ "
+                                  "contact_speed_mps=\\S+ max_contact_speed_mps=\\S+ retries=\\d+ wall_s=\\S+"));
+  auto kv = values_of(line);
   REQUIRE(kv.count("result"));
   CHECK(kv["result"] == "docked");
-  CHECK(std::stod(kv["final_offset_m"]) < 0.10);     // the sim latches within 10 cm of the magnet's axis
-  CHECK(std::stod(kv["contact_speed_mps"]) < 0.15);  // no hard contact
-  // The report: metrics as JSON, a trajectory plot, the scenario used and the logs.
-  YAML::Node j = YAML::LoadFile(report + "/metrics.json");
+  CHECK((kv["guidance"] == "LATCHED" || kv["guidance"] == "RECOVERED"));
+  CHECK(kv["truth"] == "latched");
+  CHECK(std::stod(kv["final_offset_m"]) < 0.10);         // the sim latches within 10 cm of the magnet's axis
+  CHECK(std::stod(kv["max_contact_speed_mps"]) <= 0.15);  // no hard contact anywhere
+  CHECK(std::stod(kv["contact_speed_mps"]) <= std::stod(kv["max_contact_speed_mps"]));
+  CHECK(std::stod(kv["wall_s"]) > 0);
+  // The report shows the belief beside the truth.
+  CHECK_THAT(c.output(), Catch::Contains("mission: briefing: dock believed at") && Catch::Contains("truly at") &&
+                             Catch::Contains("mission: estimate: fused dock estimate at the latch") &&
+                             Catch::Contains("mission: verdict: docked"));
+  // The report: metrics as JSON (no YAML-only `~`), a trajectory plot, the scenario used and the logs.
+  const std::string json = text_of(report + "/metrics.json");
+  CHECK(json.find('~') == std::string::npos);
+  YAML::Node j = YAML::Load(json);
   CHECK(j["result"].as<std::string>() == "docked");
+  CHECK(j["truth"].as<std::string>() == "latched");
   CHECK(j["hard_contacts"].as<int>() == 0);
+  CHECK(j["believed_dock"].size() == 3);
+  // What the software believed at the latch beside the truth (reported, not judged: the
+  // EM terminal phase docks on the beacon, not on the fused estimate).
+  CHECK(std::isfinite(j["final_estimate_error_m"].as<double>()));
   cv::Mat img = cv::imread(report + "/trajectory.png");
   REQUIRE_FALSE(img.empty());
   CHECK(img.cols == 1400);
   CHECK(std::filesystem::file_size(report + "/launch.log") > 0);
-  std::ifstream log(report + "/launch.log");
-  std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  const std::string text = text_of(report + "/launch.log");
   for (const char* s : {"HANDSHAKE -> DESCEND", "TRACK_EM -> MISSION_COMPLETE", "MISSION_COMPLETE -> LATCHED",
                         "latch confirmed"})
     CHECK(text.find(s) != std::string::npos);
+}
+
+TEST_CASE("the vehicle is briefed with the operator's belief, drawn from the seed, never the scenario's dock",
+          "[mission]") {
+  TempDir dir;
+  const std::string short_mission = source_dir() + "/tests/data/mission_short.yaml";  // dock at [0, 0], 2.5 m
+  auto a = dry_run_briefing(short_mission, dir.path() + "/a");
+  auto again = dry_run_briefing(short_mission, dir.path() + "/b");
+  auto other = dry_run_briefing(short_mission, dir.path() + "/c", {"--seed", "4"});
+  CHECK(a == again);  // deterministic in the seed
+  CHECK(a["last_known_dock:="] != other["last_known_dock:="]);
+  CHECK(a["last_known_dock:="] != "[0.000, 0.000, 2.500]");
+  CHECK(a["dock_depth:="] != "2.500");
+  CHECK(a["dock_set_depth:="] == "2.500");  // the dock holds the depth it is told
+  // The believed depth is the one in last_known_dock.
+  CHECK_THAT(a["last_known_dock:="], Catch::EndsWith(", " + a["dock_depth:="] + "]"));
+  // Without operator errors the briefing is the dock itself.
+  std::ofstream(dir.path() + "/exact.yaml") << "name: exact\nseed: 3\ndock: {north: 4.0, east: -3.0, component_depth: 3.0}\n"
+                                               "operator: {dock_sigma_h: 0.0, depth_sigma: 0.0}\n";
+  auto exact = dry_run_briefing(dir.path() + "/exact.yaml", dir.path() + "/d");
+  CHECK(exact["last_known_dock:="] == "[4.000, -3.000, 3.000]");
+}
+
+TEST_CASE("docked needs the guidance's own LATCHED or RECOVERED, the truth's latch and gentle contacts", "[mission]") {
+  auto v = mission_verdict({"RECOVERED", true, 0.04});
+  CHECK(v.result == "docked");
+  CHECK(mission_verdict({"LATCHED", true, 0.15}).result == "docked");  // 0.15 m/s itself is not hard
+}
+
+TEST_CASE("a vehicle latched by accident while guidance aborted is aborted, not docked", "[mission]") {
+  auto v = mission_verdict({"ABORTED", true, 0.05});
+  CHECK(v.result == "aborted");
+  CHECK_THAT(v.why, Catch::Contains("by accident") && Catch::Contains("not docked"));
+  CHECK(mission_verdict({"FAILED", true, 0.05}).result == "failed");
+  CHECK(mission_verdict({"TRACK_EM", true, 0.05}).result == "failed");  // time ran out while the truth latched
+  CHECK(mission_verdict({"ABORTED", false, 0.0}).result == "aborted");
+}
+
+TEST_CASE("a latch the truth does not show, or a hard contact anywhere, is not docked", "[mission]") {
+  auto free = mission_verdict({"LATCHED", false, 0.03});
+  CHECK(free.result == "failed");
+  CHECK_THAT(free.why, Catch::Contains("free"));
+  auto hard = mission_verdict({"RECOVERED", true, 0.4});
+  CHECK(hard.result == "failed");
+  CHECK_THAT(hard.why, Catch::Contains("hard contact"));
+  CHECK(mission_verdict({"-", false, 0}).result == "failed");  // never heard from the guidance
 }
 
 TEST_CASE("a scenario with a mistake stops the mission before anything starts", "[mission]") {

@@ -60,6 +60,7 @@ int cmd_plot(Args a);      // cmd_plot.cpp: plot trajectory|sonar|camera|heave
 // Sub-commands implemented in their own files.
 int eval_perception(Args& a);  // eval_perception.cpp
 int eval_winch(Args& a);       // eval_winch.cpp
+int eval_table3(Args& a);      // eval_table3.cpp
 int bench_sim(Args& a);        // bench_sim.cpp
 int bench_perception(Args& a); // bench_perception.cpp
 int bench_record(Args& a);     // cmd_record.cpp

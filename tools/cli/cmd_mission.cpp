@@ -1,7 +1,10 @@
 // dockline mission run | montecarlo, guidance graph: the SIL docking mission as the main
 // job. `mission run` launches bringup/sim.launch.yaml (simulator, simulated camera,
-// vehicle and dock computers as separate processes), starts the mission over DDS,
-// watches it against the ground truth and writes a report.
+// vehicle and dock computers as separate processes), briefs the vehicle with the
+// operator's believed dock position (sim::operator_briefing: off the truth by errors drawn
+// from the seed), starts the mission over DDS, watches it against the ground truth and
+// writes a report. The verdict (mission_verdict.hpp) needs the guidance's own conclusion
+// and the truth to agree.
 #include <unistd.h>
 
 #include <algorithm>
@@ -13,7 +16,9 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <optional>
 #include <random>
+#include <sstream>
 #include <thread>
 
 #include <yaml-cpp/yaml.h>
@@ -26,8 +31,10 @@
 #include "dockline/core/pubsub.hpp"
 #include "dockline/core/runtime.hpp"
 #include "dockline/guidance/docking_sequence.hpp"
+#include "dockline/sim/briefing.hpp"
 #include "dockline/sim/scenario.hpp"
 #include "dockline/topics.hpp"
+#include "mission_verdict.hpp"
 #include "plot_trajectory.hpp"
 
 namespace fs = std::filesystem;
@@ -57,13 +64,21 @@ struct MissionOptions {
   std::string report;
   double timeout_s = 0;  // wall; 0: from the scenario's duration
   bool quiet = false;
+  bool dry_run = false;  // brief and print the launch, start nothing
 };
 
+// The result line's fields (print_result, parse_result) and what the report adds.
 struct MissionResult {
-  std::string result = "failed";
-  double time_s = NAN, final_offset_m = NAN, contact_speed_mps = 0;
-  int retries = 0, hard_contacts = 0;
-  std::string reason;
+  std::string result = "failed";  // the verdict: docked | aborted | failed
+  std::string guidance = "-";     // the guidance's final state
+  std::string truth = "free";     // the truth at the end: latched | free
+  double time_s = NAN, final_offset_m = NAN;
+  double contact_speed_mps = 0;      // [m/s] the contact that latched (else the latest one), from the truth
+  double max_contact_speed_mps = 0;  // [m/s] the fastest of all contacts, from the truth
+  double wall_s = NAN;
+  int retries = 0, contacts = 0, hard_contacts = 0;
+  std::string reason;  // what ended the run: the guidance's last word, a timeout, an interrupt
+  std::string why;     // why the verdict is what it is
 };
 
 // Rewrites the scenario with overrides (seed, Monte Carlo draws) into the report folder.
@@ -105,6 +120,7 @@ struct MissionSetup {
   std::string report;    // absolute
   std::string scenario;  // the derived one, in the report
   sim::Scenario sc;
+  sim::OperatorBriefing briefing;  // all the vehicle is told about the dock
   std::string log;       // the launch's output
   std::vector<std::string> launch_argv;
 };
@@ -121,22 +137,26 @@ MissionSetup prepare_mission(const MissionOptions& o) {
   });
   s.sc = sim::load_scenario(s.scenario);
   const sim::Scenario& sc = s.sc;
-  // Where the mission expects the dock: the scenario's platform position and component depth.
+  // Where the vehicle expects the dock: the operator's belief, never the scenario's truth.
+  // The dock is told the depth to hold (the scenario's component depth: its set-point).
+  s.briefing = sim::operator_briefing(sc);
+  const sim::OperatorBriefing& b = s.briefing;
   const std::string lk =
-      "[" + fmt("%.3f", sc.dock_ne.x()) + ", " + fmt("%.3f", sc.dock_ne.y()) + ", " + fmt("%.3f", sc.component_depth) + "]";
+      "[" + fmt("%.3f", b.dock_ne.x()) + ", " + fmt("%.3f", b.dock_ne.y()) + ", " + fmt("%.3f", b.dock_depth) + "]";
   const std::string share = bringup::share_dir();
   // Set before our runtime starts: the launched processes and this one share loopback DDS.
   if (!getenv("CYCLONEDDS_URI")) setenv("CYCLONEDDS_URI", ("file://" + share + "/config/dds/loopback.xml").c_str(), 1);
   s.log = s.report + "/launch.log";
   s.launch_argv = {self_exe(), "launch", share + "/bringup/sim.launch.yaml", "scenario:=" + s.scenario,
                    "speed:=" + fmt("%.3f", o.speed), "camera_fps:=" + fmt("%.2f", 4.0 * std::max(o.speed, 0.25)),
-                   "dock_depth:=" + fmt("%.3f", sc.component_depth), "last_known_dock:=" + lk};
+                   "dock_depth:=" + fmt("%.3f", b.dock_depth), "last_known_dock:=" + lk,
+                   "dock_set_depth:=" + fmt("%.3f", sc.component_depth)};
   return s;
 }
 
-// What the mission is seen doing over DDS: its status and guidance state (the verdict),
-// the ground truth (time, latch offset, contacts) and what the trajectory plot draws.
-// Fields are guarded by `mu`.
+// What the mission is seen doing over DDS: its status and guidance state (what the
+// software believes), the ground truth (time, latch, offset, contacts) and what the
+// trajectory plot draws. Fields are guarded by `mu`.
 class MissionWatch {
  public:
   std::mutex mu;
@@ -145,8 +165,16 @@ class MissionWatch {
   std::string state_name = "-", reason;
   uint64_t last_request_id = 0;
   bool command_ok = false;
-  double sim_t = 0, latch_t = NAN, final_offset = NAN, max_contact = 0, dist = NAN;
-  int hard = 0;
+  double sim_t = 0, latch_t = NAN, final_offset = NAN, dist = NAN;
+  // Contacts, from the truth: every one, however short (see on_truth).
+  int contacts = 0, hard = 0;
+  double max_contact = 0, last_contact = 0, latch_contact = NAN;  // [m/s]
+  bool truth_latched = false;          // the latest truth sample
+  Eigen::Vector3d true_dock{NAN, NAN, NAN};  // the latest truth sample
+  // The fused dock estimate when it was last valid, and the truth at that moment; frozen
+  // at the latch (the lift moves the component afterwards).
+  std::optional<Eigen::Vector3d> estimate, estimate_truth;
+  std::optional<Eigen::Vector3d> nav_error;  // the vehicle's navigation minus the truth, then
 
   MissionWatch(Executor& exec, std::string title)
       : s_status_(topic_in(kVehicleNs, topics::kMissionStatus), topics::kMissionStatus.qos, exec,
@@ -162,11 +190,17 @@ class MissionWatch {
         s_est_(topic_in(kVehicleNs, topics::kDockEstimate), topics::kDockEstimate.qos, exec,
                [this](const MsgPtr<m::DockEstimate>& e) {
                  std::lock_guard lk(mu);
-                 if (e->valid) traj.estimates.push_back({e->position[0], e->position[1], e->position[2]});
+                 if (!e->valid) return;
+                 traj.estimates.push_back({e->position[0], e->position[1], e->position[2]});
+                 if (!std::isnan(latch_t)) return;
+                 estimate = traj.estimates.back();
+                 if (std::isfinite(true_dock.x())) estimate_truth = true_dock;
+                 if (nav_ && truth_vehicle_) nav_error = *nav_ - *truth_vehicle_;
                }),
         s_nav_(topic_in(kVehicleNs, topics::kNavState), topics::kNavState.qos, exec, [this](const MsgPtr<m::NavState>& n) {
           std::lock_guard lk(mu);
           Eigen::Vector3d p(n->north, n->east, n->depth);
+          nav_ = p;
           if (traj.vehicle_nav.empty() || (traj.vehicle_nav.back() - p).norm() > 0.05) traj.vehicle_nav.push_back(p);
         }) {
     std::lock_guard lk(mu);
@@ -201,12 +235,21 @@ class MissionWatch {
       traj.vehicle_truth.push_back(v);
       traj.dock_truth.push_back(d);
     }
+    true_dock = d;
+    truth_vehicle_ = v;
     dist = (v - d).norm();
-    if (g.contact && !was_contact_) {
+    // A new contact: the flag rising, or the speed of the last contact changing (the truth
+    // keeps it until the next one), so a touch shorter than a truth period still counts.
+    const bool new_contact = (g.contact && !was_contact_) || (g.contact_speed > 0 && g.contact_speed != seen_speed_);
+    if (new_contact) {
+      ++contacts;
+      last_contact = g.contact_speed;
       max_contact = std::max(max_contact, g.contact_speed);
-      if (g.contact_speed > 0.15) ++hard;
+      if (g.contact_speed > kHardContactSpeed) ++hard;
     }
     was_contact_ = g.contact;
+    seen_speed_ = g.contact_speed;
+    truth_latched = g.latched;
     // Offset of the latch plate from the magnet's axis just before the latch (once
     // latched, the sim holds the plate on the magnet).
     const Eigen::Vector3d plate = v - Eigen::Vector3d(0, 0, plate_z);
@@ -215,11 +258,13 @@ class MissionWatch {
     if (g.latched && std::isnan(latch_t)) {
       latch_t = sim_t;
       final_offset = approach_offset_;
+      latch_contact = last_contact;
     }
   }
 
   bool was_contact_ = false;
-  double approach_offset_ = NAN;
+  double seen_speed_ = 0, approach_offset_ = NAN;
+  std::optional<Eigen::Vector3d> nav_, truth_vehicle_;  // the latest of each
   Subscription<m::MissionStatus> s_status_;
   Subscription<m::GuidanceState> s_state_;
   Subscription<m::GroundTruth> s_truth_;
@@ -264,24 +309,17 @@ class StartCommand {
   double last_send_ = -1, start_t_ = NAN;
 };
 
-// The mission's outcome once it is decided, with `w` locked: ended by the guidance
-// (aborted, failed, recovered), latched but not lifted within 60 s, or out of time.
+// Whether the run is over, with `w` locked: the guidance ended it (aborted, failed,
+// recovered), it stayed latched without being lifted for 60 s, or time ran out. The
+// verdict comes later (collect_result), from the guidance's final state and the truth.
 bool mission_decided(const MissionWatch& w, double duration_s, double& latched_since, MissionResult& r) {
   const auto s = static_cast<State>(w.state);
-  if (s == State::Aborted || s == State::Failed) {
-    r.result = s == State::Aborted ? "aborted" : "failed";
-    r.reason = w.reason;
-    return true;
-  }
-  if (s == State::Recovered) {
-    r.result = "docked";
+  if (s == State::Aborted || s == State::Failed || s == State::Recovered) {
     r.reason = w.reason;
     return true;
   }
   if (s == State::Latched && std::isnan(latched_since)) latched_since = w.sim_t;
-  // Docked at the latch; give the winch a while to lift it to the platform.
   if (!std::isnan(latched_since) && w.sim_t - latched_since > 60) {
-    r.result = "docked";
     r.reason = "latched; not lifted to the platform within 60 s";
     return true;
   }
@@ -330,17 +368,44 @@ std::optional<int> monitor_mission(const MissionOptions& o, const MissionSetup& 
   return launcher_exit;
 }
 
-// The numbers of the result from what was watched, and the trajectory plot. The ground
-// truth has the last word on docking: a latch it saw counts even if the status missed it.
-void collect_result(MissionWatch& w, const StartCommand& start, const std::string& report, MissionResult& r) {
+// What the software believed beside what the truth shows, for the report.
+struct BeliefAndTruth {
+  Eigen::Vector3d believed_dock{NAN, NAN, NAN};  // the operator's briefing: north, east, depth
+  Eigen::Vector3d true_dock{NAN, NAN, NAN};      // the scenario: platform north, east, component depth
+  std::optional<Eigen::Vector3d> estimate, estimate_truth;  // the last valid fused estimate; the truth then
+  std::optional<Eigen::Vector3d> nav_error;                 // the vehicle's navigation minus the truth, then
+  double latch_t = NAN;                          // [s] simulated, when the truth first showed the latch
+};
+
+BeliefAndTruth belief_and_truth(const MissionSetup& s) {
+  BeliefAndTruth bt;
+  bt.believed_dock = {s.briefing.dock_ne.x(), s.briefing.dock_ne.y(), s.briefing.dock_depth};
+  bt.true_dock = {s.sc.dock_ne.x(), s.sc.dock_ne.y(), s.sc.component_depth};
+  return bt;
+}
+
+// The numbers of the result from what was watched, the verdict, and the trajectory plot.
+void collect_result(MissionWatch& w, const StartCommand& start, const std::string& report, MissionResult& r,
+                    BeliefAndTruth& bt) {
   std::lock_guard lk(w.mu);
   r.retries = w.retries;
-  r.contact_speed_mps = w.max_contact;
+  r.contacts = w.contacts;
   r.hard_contacts = w.hard;
+  r.max_contact_speed_mps = w.max_contact;
+  r.contact_speed_mps = !std::isnan(w.latch_contact) ? w.latch_contact : w.last_contact;
   r.final_offset_m = w.final_offset;
   const double end_t = !std::isnan(w.latch_t) ? w.latch_t : w.sim_t;
   r.time_s = std::isnan(start.start_t()) ? NAN : end_t - start.start_t();
-  if (r.result != "docked" && !std::isnan(w.latch_t)) r.result = "docked";
+  r.guidance = w.state >= 0 && w.state < guidance::kStateCount ? guidance::state_name(static_cast<State>(w.state))
+                                                                : w.state_name;
+  r.truth = w.truth_latched ? "latched" : "free";
+  const MissionVerdict v = mission_verdict({r.guidance, w.truth_latched, w.max_contact});
+  r.result = v.result;
+  r.why = v.why;
+  bt.estimate = w.estimate;
+  bt.estimate_truth = w.estimate_truth;
+  bt.nav_error = w.nav_error;
+  bt.latch_t = w.latch_t;
   try {
     plot_trajectory(w.traj, report + "/trajectory.png");
   } catch (const std::exception& e) {
@@ -348,27 +413,129 @@ void collect_result(MissionWatch& w, const StartCommand& start, const std::strin
   }
 }
 
-// metrics.json: the result for scripts (Monte Carlo reads hard_contacts from it).
-void write_metrics(const MissionResult& r, const MissionSetup& s, double speed) {
+std::string ned_text(const Eigen::Vector3d& p) {
+  return "[" + fmt("%.2f", p.x()) + ", " + fmt("%.2f", p.y()) + ", " + fmt("%.2f", p.z()) + "]";
+}
+std::string off_text(const Eigen::Vector3d& believed, const Eigen::Vector3d& truth) {
+  return "off by " + fmt("%.2f", (believed - truth).head<2>().norm()) + " m horizontally, " +
+         fmt("%+.2f", believed.z() - truth.z()) + " m in depth";
+}
+
+// The report for a human, printed before the result line: the briefing against the
+// scenario's dock, the estimate at the latch (or the last one) against the truth, what the
+// truth saw and the verdict.
+std::vector<std::string> report_lines(const MissionResult& r, const MissionSetup& s, const BeliefAndTruth& bt) {
+  std::vector<std::string> l;
+  l.push_back("mission: briefing: dock believed at " + ned_text(bt.believed_dock) + " m (north, east, depth), truly at " +
+              ned_text(bt.true_dock) + " m: " + off_text(bt.believed_dock, bt.true_dock) + " (operator errors: " +
+              fmt("%.1f", s.sc.operator_dock_sigma_h) + " m, " + fmt("%.2f", s.sc.operator_depth_sigma) + " m std)");
+  if (bt.estimate && bt.estimate_truth)
+    l.push_back("mission: estimate: fused dock estimate " + std::string(std::isfinite(bt.latch_t) ? "at the latch " : "at the end ") +
+                ned_text(*bt.estimate) + " m (navigation frame), truth then " +
+                ned_text(*bt.estimate_truth) + " m: " + off_text(*bt.estimate, *bt.estimate_truth) +
+                (bt.nav_error ? "; the vehicle's navigation was off by " + fmt("%.2f", bt.nav_error->head<2>().norm()) +
+                                    " m horizontally then"
+                              : std::string()));
+  else
+    l.push_back("mission: estimate: no valid dock estimate");
+  std::string t = "mission: truth: the vehicle " + std::string(r.truth == "latched" ? "held by the magnet" : "free") +
+                  " at the end";
+  if (std::isfinite(bt.latch_t)) t += " (first latched at " + fmt("%.1f", bt.latch_t) + " s)";
+  t += "; " + std::to_string(r.contacts) + " contact(s), fastest " + fmt("%.3f", r.max_contact_speed_mps) + " m/s, " +
+       std::to_string(r.hard_contacts) + " hard (> " + fmt("%.2f", kHardContactSpeed) + " m/s)";
+  l.push_back(t);
+  l.push_back("mission: guidance: ended in " + r.guidance + " after " + std::to_string(r.retries) + " retries (" +
+              (r.reason.empty() ? std::string("no reason given") : r.reason) + ")");
+  l.push_back("mission: verdict: " + r.result + ": " + r.why);
+  return l;
+}
+
+// metrics.json: the result for scripts (Monte Carlo reads hard_contacts from it). JSON:
+// a flow map with quoted strings and `null` for a missing number.
+void write_metrics(const MissionResult& r, const MissionSetup& s, const BeliefAndTruth& bt, double speed) {
   YAML::Emitter j;
+  j.SetNullFormat(YAML::LowerNull);
   j << YAML::DoubleQuoted << YAML::Flow << YAML::BeginMap;
-  j << YAML::Key << "result" << YAML::Value << r.result << YAML::Key << "reason" << YAML::Value << r.reason;
   auto num = [&](const char* k, double v) {
     j << YAML::Key << k << YAML::Value;
     if (std::isfinite(v)) j << v;
     else j << YAML::_Null();
   };
+  auto vec = [&](const char* k, const std::optional<Eigen::Vector3d>& v) {
+    j << YAML::Key << k << YAML::Value;
+    if (!v) {
+      j << YAML::_Null();
+      return;
+    }
+    j << YAML::BeginSeq;
+    for (int i = 0; i < 3; ++i) std::isfinite((*v)[i]) ? (j << (*v)[i]) : (j << YAML::_Null());
+    j << YAML::EndSeq;
+  };
+  j << YAML::Key << "result" << YAML::Value << r.result << YAML::Key << "why" << YAML::Value << r.why;
+  j << YAML::Key << "guidance" << YAML::Value << r.guidance << YAML::Key << "truth" << YAML::Value << r.truth;
+  j << YAML::Key << "reason" << YAML::Value << r.reason;
   num("time_s", r.time_s);
   num("final_offset_m", r.final_offset_m);
   num("contact_speed_mps", r.contact_speed_mps);
+  num("max_contact_speed_mps", r.max_contact_speed_mps);
+  j << YAML::Key << "contacts" << YAML::Value << r.contacts;
   j << YAML::Key << "hard_contacts" << YAML::Value << r.hard_contacts << YAML::Key << "retries" << YAML::Value << r.retries;
+  vec("believed_dock", bt.believed_dock);
+  vec("true_dock", bt.true_dock);
+  // The fused estimate at the latch (at the end if there was none) and the truth then.
+  vec("final_estimate", bt.estimate);
+  vec("final_estimate_truth", bt.estimate_truth);
+  num("final_estimate_error_m", bt.estimate && bt.estimate_truth ? (*bt.estimate - *bt.estimate_truth).norm() : NAN);
+  num("final_nav_error_m", bt.nav_error ? bt.nav_error->norm() : NAN);
+  num("wall_s", r.wall_s);
   j << YAML::Key << "scenario" << YAML::Value << s.scenario << YAML::Key << "seed" << YAML::Value << s.sc.seed;
   j << YAML::Key << "speed" << YAML::Value << speed << YAML::EndMap;
   std::ofstream(s.report + "/metrics.json") << j.c_str() << "\n";
 }
 
+void print_result(const MissionResult& r) {
+  std::printf(
+      "mission result=%s guidance=%s truth=%s time_s=%.1f final_offset_m=%.3f contact_speed_mps=%.3f "
+      "max_contact_speed_mps=%.3f retries=%d wall_s=%.1f\n",
+      r.result.c_str(), r.guidance.c_str(), r.truth.c_str(), r.time_s, r.final_offset_m, r.contact_speed_mps,
+      r.max_contact_speed_mps, r.retries, r.wall_s);
+  std::fflush(stdout);
+}
+
+// The fields of a result line (`mission result=... wall_s=...`), by name.
+MissionResult parse_result(const std::string& line) {
+  MissionResult r;
+  std::istringstream in(line);
+  for (std::string w; in >> w;) {
+    const auto eq = w.find('=');
+    if (eq == std::string::npos) continue;
+    const std::string k = w.substr(0, eq), v = w.substr(eq + 1);
+    auto num = [&] { return std::strtod(v.c_str(), nullptr); };
+    if (k == "result") r.result = v;
+    else if (k == "guidance") r.guidance = v;
+    else if (k == "truth") r.truth = v;
+    else if (k == "time_s") r.time_s = num();
+    else if (k == "final_offset_m") r.final_offset_m = num();
+    else if (k == "contact_speed_mps") r.contact_speed_mps = num();
+    else if (k == "max_contact_speed_mps") r.max_contact_speed_mps = num();
+    else if (k == "retries") r.retries = static_cast<int>(num());
+    else if (k == "wall_s") r.wall_s = num();
+  }
+  return r;
+}
+
 MissionResult run_mission(const MissionOptions& o) {
+  const auto wall0 = std::chrono::steady_clock::now();
   const MissionSetup s = prepare_mission(o);
+  BeliefAndTruth bt = belief_and_truth(s);
+  if (o.dry_run) {
+    std::printf("%s\nmission: dry run: would launch", report_lines(MissionResult{}, s, bt)[0].c_str());
+    for (auto& a : s.launch_argv) std::printf(" %s", a.c_str());
+    std::printf("\n");
+    MissionResult r;
+    r.reason = "dry run";
+    return r;
+  }
   if (!o.quiet)
     std::fprintf(stderr, "mission: scenario %s (seed %llu), speed %.1f, report %s\n", o.scenario.c_str(),
                  static_cast<unsigned long long>(s.sc.seed), o.speed, s.report.c_str());
@@ -391,29 +558,28 @@ MissionResult run_mission(const MissionOptions& o) {
   } else {
     bringup::stop_child(launcher, SIGINT, 25);  // the launcher shuts its processes down
   }
-  collect_result(watch, start, s.report, r);
-  write_metrics(r, s, o.speed);
+  collect_result(watch, start, s.report, r, bt);
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  write_metrics(r, s, bt, o.speed);
+  for (auto& line : report_lines(r, s, bt)) std::printf("%s\n", line.c_str());
+  if (!o.quiet) std::fprintf(stderr, "mission: report in %s\n", s.report.c_str());
   return r;
-}
-
-void print_result(const MissionResult& r) {
-  std::printf("mission result=%s time_s=%.1f final_offset_m=%.3f contact_speed_mps=%.3f retries=%d\n", r.result.c_str(),
-              r.time_s, r.final_offset_m, r.contact_speed_mps, r.retries);
-  std::fflush(stdout);
 }
 
 int mission_run(Args& a) {
   MissionOptions o;
   o.scenario = a.option("--scenario").value_or("");
-  if (o.scenario.empty()) throw Error("usage: dockline mission run --scenario FILE [--seed N] [--speed X] [--report DIR]");
+  if (o.scenario.empty())
+    throw Error("usage: dockline mission run --scenario FILE [--seed N] [--speed X] [--report DIR] [--dry-run]");
   if (auto s = a.option("--seed")) o.seed = static_cast<uint64_t>(std::stoull(*s));
   o.speed = a.number("--speed", 2.0, 0.1, 20);
   o.report = a.option("--report").value_or("mission-report");
   o.timeout_s = a.number("--timeout", 0, 0, 86400);
   o.quiet = a.flag("--quiet");
+  o.dry_run = a.flag("--dry-run");
   a.no_more_options();
   MissionResult r = run_mission(o);
-  if (!o.quiet) std::fprintf(stderr, "mission: %s (%s); report in %s\n", r.result.c_str(), r.reason.c_str(), o.report.c_str());
+  if (o.dry_run) return 0;
   print_result(r);
   return r.result == "docked" ? 0 : 1;
 }
@@ -506,14 +672,12 @@ int mission_montecarlo(Args& a) {
       r.result = "failed";
       r.reason = "no result line (see mission.log)";
     } else {
-      char res[32] = {0};
-      std::sscanf(last.c_str(), "mission result=%31s time_s=%lf final_offset_m=%lf contact_speed_mps=%lf retries=%d", res,
-                  &r.time_s, &r.final_offset_m, &r.contact_speed_mps, &r.retries);
-      r.result = res;
+      r = parse_result(last);
     }
     try {
       YAML::Node j = YAML::LoadFile(run.dir + "/metrics.json");
       r.hard_contacts = j["hard_contacts"].as<int>();
+      r.contacts = j["contacts"].as<int>();
     } catch (const std::exception&) {
     }
     run.r = r;
@@ -546,21 +710,29 @@ int mission_montecarlo(Args& a) {
   std::fputc('\n', stderr);
   for (auto* r : running) bringup::stop_child(r->pid, SIGINT, 25);
   std::signal(SIGINT, prev);
-  int docked = 0, aborted = 0, failed = 0, hard = 0;
+  // Counted by the verdict of each run (mission_verdict.hpp); a latch the truth saw while
+  // the guidance had not concluded it is counted apart, not as docked.
+  int docked = 0, aborted = 0, failed = 0, hard = 0, accidental = 0;
   std::vector<double> times, offsets;
   std::ofstream table(out + "/runs.tsv");
-  table << "run\tresult\ttime_s\tfinal_offset_m\tcontact_speed_mps\tretries\thard_contacts\n";
+  table << "run\tresult\tguidance\ttruth\ttime_s\tfinal_offset_m\tcontact_speed_mps\tmax_contact_speed_mps\tretries"
+           "\thard_contacts\twall_s\n";
   for (auto& r : all) {
     if (!r.done) continue;
     docked += r.r.result == "docked", aborted += r.r.result == "aborted", failed += r.r.result == "failed";
+    accidental += r.r.truth == "latched" && r.r.guidance != "LATCHED" && r.r.guidance != "RECOVERED";
     hard += r.r.hard_contacts;
     if (r.r.result == "docked") times.push_back(r.r.time_s), offsets.push_back(r.r.final_offset_m);
-    table << r.k << "\t" << r.r.result << "\t" << r.r.time_s << "\t" << r.r.final_offset_m << "\t" << r.r.contact_speed_mps
-          << "\t" << r.r.retries << "\t" << r.r.hard_contacts << "\n";
+    table << r.k << "\t" << r.r.result << "\t" << r.r.guidance << "\t" << r.r.truth << "\t" << fmt("%.1f", r.r.time_s) << "\t"
+          << fmt("%.3f", r.r.final_offset_m) << "\t" << fmt("%.3f", r.r.contact_speed_mps) << "\t"
+          << fmt("%.3f", r.r.max_contact_speed_mps) << "\t" << r.r.retries << "\t" << r.r.hard_contacts << "\t"
+          << fmt("%.1f", r.r.wall_s) << "\n";
   }
-  std::printf("montecarlo runs=%zu docked=%d aborted=%d failed=%d hard_contacts=%d time_p50_s=%.1f time_p95_s=%.1f offset_p95_m=%.3f\n",
-              finished, docked, aborted, failed, hard, percentile(times, 0.5), percentile(times, 0.95),
-              percentile(offsets, 0.95));
+  std::printf(
+      "montecarlo runs=%zu docked=%d aborted=%d failed=%d accidental_latches=%d hard_contacts=%d time_p50_s=%.1f "
+      "time_p95_s=%.1f offset_p95_m=%.3f\n",
+      finished, docked, aborted, failed, accidental, hard, percentile(times, 0.5), percentile(times, 0.95),
+      percentile(offsets, 0.95));
   return g_interrupted ? 130 : 0;
 }
 
@@ -571,7 +743,7 @@ int cmd_mission(Args a) {
   if (!a.rest().empty()) a.rest().erase(a.rest().begin());
   if (what == "run") return mission_run(a);
   if (what == "montecarlo") return mission_montecarlo(a);
-  throw Error("usage: dockline mission run --scenario FILE [--seed N] [--speed X] [--report DIR]\n"
+  throw Error("usage: dockline mission run --scenario FILE [--seed N] [--speed X] [--report DIR] [--dry-run]\n"
               "       dockline mission montecarlo --scenario FILE --runs N --seed S [--jobs J]");
 }
 

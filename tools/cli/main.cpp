@@ -39,7 +39,7 @@ simulation
   scenario check FILE                validate a scenario file (file:line: key: what is wrong)
 
 mission (SIL)
-  mission run --scenario F [--seed N] [--speed X] [--report DIR]
+  mission run --scenario F [--seed N] [--speed X] [--report DIR] [--dry-run]
                                      launch the simulated system, dock once, report (last line key=value)
   mission montecarlo --scenario F --runs N --seed S [--jobs J]
                                      randomised missions, docking statistics (last line key=value)
@@ -56,8 +56,10 @@ recording
 
 evaluation (last line: key=value pairs)
   eval perception [--scenario F] [--seed N] [--start M] [--speed MPS]
-                                     detectors and fusion on a scripted straight approach vs ground truth
-  eval winch [--hs M] [--tp S] [--duration S] [--seed N]
+                                     detectors and fusion on a straight approach vs ground truth
+  eval table3 [--seed N] [--rows pool,sea] [--bins] [--pool F] [--sea F]
+                                     the paper's Table 3 in the calibrated pool and sea, paper beside measured
+  eval winch [--sensors pressure|pressure+imu] [--hs M] [--tp S] [--duration S] [--seed N] [--wave-pressure]
                                      heave compensation and kill switch on the simulated dock
 
 benchmarks (last line: key=value pairs)
