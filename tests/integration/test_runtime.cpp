@@ -66,13 +66,20 @@ TEST_CASE("component logs and heartbeats go out on DDS", "[runtime][log]") {
                                          });
   exec.start_thread();
   Child talker({dockline_bin(), "run", "test::Talker", "--ns", ns, "-p", "rate:=50"});
-  REQUIRE(wait_until([&] {
+  // The log line is latched (transient local), but its writer may be matched after the
+  // heartbeat's on a busy machine: wait for both instead of assuming an order.
+  auto found_line = [&] {
+    for (auto& l : lines)
+      if (l == "/" + ns + "/talker: state active") return true;
+    return false;
+  };
+  bool found = wait_until([&] {
     std::lock_guard lk(m);
-    return hb && hb->published >= 20;
-  }, 20));
+    return hb && hb->published >= 20 && found_line();
+  }, 20);
   std::lock_guard lk(m);
-  bool found = false;
-  for (auto& l : lines) found |= l == "/" + ns + "/talker: state active";
+  REQUIRE(hb);
+  CHECK(hb->published >= 20);
   CHECK(found);
   CHECK(hb->state == dockline_msgs_msg_dds__Heartbeat__STATE_ACTIVE);
   CHECK(std::string(get_string(hb->type)) == "test::Talker");
