@@ -11,7 +11,10 @@
 launch:
   - arg: {name: scenario, default: "$(find dockline)/config/scenarios/default.yaml"}
   - arg: {name: speed, default: "2.0"}
-  - arg: {name: camera_fps, default: "8.0"}
+  - arg: {name: camera_fps, default: "8.0", description: "free-running camera (camera_trigger:=Off): frames per wall second"}
+  - arg: {name: lockstep, default: "true", choices: ["true", "false"], description: "lockstep simulated time (components/core/include/dockline/core/lockstep.hpp): each step waits for every process; false: open-loop pacing at speed"}
+  - arg: {name: camera_rate, default: "4.0", description: "camera frames per simulated second: rendered, and triggered with camera_trigger:=On"}
+  - arg: {name: camera_trigger, default: "On", choices: ["On", "Off"], description: "On: the driver triggers each frame at camera_rate of simulated time (lockstep needs it); Off: free-running at camera_fps"}
   - arg: {name: vehicle_ns, default: vehicle}
   - arg: {name: dock_ns, default: dock}
   - arg: {name: dock_depth, description: "the operator's believed depth of the docking component [m] (vehicle)"}
@@ -20,9 +23,17 @@ launch:
   - arg: {name: use_roi, default: "true"}
   - arg: {name: autostart, default: "false"}
   - env: {name: CYCLONEDDS_URI, value: "file://$(find dockline)/config/dds/loopback.xml"}
+  - env: {name: DOCKLINE_LOCKSTEP, value: $(var lockstep)}
   - include:
       file: sim_world.launch.yaml
-      args: {scenario: $(var scenario), speed: $(var speed), vehicle_ns: $(var vehicle_ns), dock_ns: $(var dock_ns)}
+      args:
+        scenario: $(var scenario)
+        speed: $(var speed)
+        vehicle_ns: $(var vehicle_ns)
+        dock_ns: $(var dock_ns)
+        camera_render_rate: $(var camera_rate)
+        # Every process of this launch answers each lockstep round (container names).
+        lockstep_processes: "[sim, sim_camera, sonar, camera, navigation, dock]"
   - include:
       file: vehicle.launch.yaml
       args:
@@ -30,6 +41,11 @@ launch:
         sim_time: "true"
         camera: "127.0.0.1"
         camera_fps: $(var camera_fps)
+        camera_trigger: $(var camera_trigger)
+        camera_trigger_rate: $(var camera_rate)
+        # Loopback carries 64 KiB datagrams: 16 KiB packets cut a frame's ~6500 packets of
+        # 1400 B (Aravis's fake camera negotiates no larger) to ~560.
+        camera_packet_size: "16384"
         sonar_backend: sim
         scenario: $(var scenario)
         dock_depth: $(var dock_depth)

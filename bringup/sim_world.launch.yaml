@@ -12,6 +12,7 @@ launch:
   # The paper's dock has the component's Bar02 only ("pressure"). dockline's adds a motion
   # sensor on the platform: with pressure only, the default mission's latch contact was
   # 0.165 m/s (hard, > 0.15), with it 0.028 m/s (README "Performance").
+  - arg: {name: lockstep_processes, default: "[]", description: "lockstep ($DOCKLINE_LOCKSTEP=1): the processes that answer each round ([]: whoever answers the roll call)"}
   - arg: {name: dock_sensors, default: "pressure+imu", description: "the dock's sensors: pressure | pressure+imu"}
   - env: {name: CYCLONEDDS_URI, value: "file://$(find dockline)/config/dds/loopback.xml"}
   - container:
@@ -22,7 +23,7 @@ launch:
       components:
         - type: sim::World
           name: world
-          params: {scenario: $(var scenario), speed: $(var speed), vehicle_ns: $(var vehicle_ns), dock_ns: $(var dock_ns), dock_sensors: $(var dock_sensors)}
+          params: {scenario: $(var scenario), speed: $(var speed), vehicle_ns: $(var vehicle_ns), dock_ns: $(var dock_ns), dock_sensors: $(var dock_sensors), lockstep_processes: $(var lockstep_processes)}
   - container:
       name: sim_camera
       namespace: sim

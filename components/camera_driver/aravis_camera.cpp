@@ -376,10 +376,14 @@ void AravisCamera::configure() {
     if (!rate) require("AcquisitionFrameRate", "frame_rate (0 keeps the camera's own rate)");
     set_float(rate, s_.frame_rate, "Hz");
   }
-  // 7. TriggerMode (of the FrameStart trigger)
+  // 7. TriggerMode (of the FrameStart trigger), its source first
   if (has("TriggerSelector") &&
       arv_camera_is_enumeration_entry_available(camera_, "TriggerSelector", "FrameStart", nullptr))
     set_enum("TriggerSelector", "FrameStart");
+  if (s_.trigger_mode == "On") {
+    if (!has("TriggerSource")) require("TriggerSource", "trigger_source " + s_.trigger_source);
+    set_enum("TriggerSource", s_.trigger_source);
+  }
   if (has("TriggerMode"))
     set_enum("TriggerMode", s_.trigger_mode);
   else if (s_.trigger_mode != "Off")
@@ -571,6 +575,12 @@ void AravisCamera::set_gain(double g) {
   }
   applied_.gain = f == "Gain" ? arv_camera_get_float(camera_, "Gain", nullptr)
                               : static_cast<double>(arv_camera_get_integer(camera_, "GainRaw", nullptr));
+}
+
+void AravisCamera::software_trigger() {
+  GErr e;
+  arv_camera_software_trigger(camera_, e.out());
+  if (e) throw ConnectError(where("TriggerSoftware") + ": " + e.msg());
 }
 
 void AravisCamera::set_frame_rate(double hz) {

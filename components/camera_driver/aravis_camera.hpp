@@ -36,6 +36,7 @@ struct CameraSettings {
   double gain_db = 0;              // [dB] (raw units on cameras that only have GainRaw)
   double frame_rate = 4.0;         // [Hz] 0 = keep the camera's setting
   std::string trigger_mode = "Off";
+  std::string trigger_source = "Software";  // TriggerSource with trigger_mode On
   int packet_size = 0;  // [B] 0 = negotiate
   bool packet_resend = true;
   bool socket_buffer_auto = true;
@@ -108,6 +109,9 @@ class AravisCamera {
   void set_exposure_us(double us);
   void set_gain(double g);
   void set_frame_rate(double hz);
+  // TriggerSoftware (trigger_mode On, trigger_source Software). Safe from another thread
+  // than the one popping frames (Aravis serialises GVCP). Throws ConnectError.
+  void software_trigger();
   struct Bounds {
     double exposure_us_min = 0, exposure_us_max = 0, gain_min = 0, gain_max = 0, frame_rate_min = 0, frame_rate_max = 0;
   };

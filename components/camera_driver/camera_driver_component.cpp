@@ -19,6 +19,7 @@
 #include "aravis_camera.hpp"
 #include "camera_calibration.hpp"
 #include "dockline/core/component.hpp"
+#include "dockline/core/lockstep.hpp"
 #include "dockline/topics.hpp"
 #include "frame_timing.hpp"
 
@@ -29,6 +30,7 @@ using CameraInfo = topics::m::CameraInfo;
 
 namespace {
 
+constexpr double kTriggerTimeout = 1.0;  // [s] wall time for a triggered frame before triggering again
 constexpr double kPopTimeout = 0.1;      // [s] wait per buffer: bounds the reaction to stop and changes
 constexpr double kProbeTimeout = 0.3;    // [s] GVCP answer expected within
 constexpr double kLostAfter = 2.0;       // [s] without buffers (free-running) before the camera counts as lost
@@ -83,6 +85,12 @@ class CameraDriver : public Component {
         .add_string("trigger_mode", "Off", "TriggerMode of the FrameStart trigger (On: frames only on a trigger)")
         .choices({"Off", "On"})
         .read_only()
+        .add_string("trigger_source", "Software", "TriggerSource with trigger_mode On (Software: the driver triggers at trigger_rate)")
+        .choices({"Software", "Line0", "Line1", "Line2"})
+        .read_only()
+        .add_double("trigger_rate", 0.0, "Hz", "software triggers per second of the component's clock (simulated time in SIL; in lockstep each step's frame is the rendering of that step); 0 = none")
+        .range(0, 100)
+        .read_only()
         .add_int("packet_size", 0, "B", "GVSP packet size (GevSCPSPacketSize); 0 = negotiate the largest that passes")
         .range(0, 65535)
         .read_only()
@@ -132,6 +140,11 @@ class CameraDriver : public Component {
     s_.gain_db = p.get<double>("gain_db");
     s_.frame_rate = p.get<double>("frame_rate");
     s_.trigger_mode = p.get<std::string>("trigger_mode");
+    s_.trigger_source = p.get<std::string>("trigger_source");
+    const double trigger_rate = p.get<double>("trigger_rate");
+    if (trigger_rate > 0 && (s_.trigger_mode != "On" || s_.trigger_source != "Software"))
+      throw Error("trigger_rate: " + fixed(trigger_rate, 2) + " Hz needs trigger_mode: On and trigger_source: Software (they are " +
+                  s_.trigger_mode + ", " + s_.trigger_source + ")");
     s_.packet_size = p.get<int>("packet_size");
     s_.packet_resend = p.get<bool>("packet_resend");
     s_.socket_buffer_auto = p.get<std::string>("socket_buffer") == "auto";
@@ -174,6 +187,7 @@ class CameraDriver : public Component {
     });
     summary_ = ctx.executor().add_timer(
         kSummaryPeriod, [this] { log_summary(); }, true);
+    if (trigger_rate > 0) trigger_timer_ = ctx.timer(1.0 / trigger_rate, [this] { trigger(); });
     summary_t_ = steady_s();
     thread_ = std::thread([this] { run(); });
   }
@@ -211,9 +225,10 @@ class CameraDriver : public Component {
       const double now = steady_s();
       if (f) {
         last_buffer_ = now;
-        handle(*f);
+        if (accept_triggered(*f)) handle(*f);
         cam_->release();
       }
+      check_trigger_timeout(now);
       const bool triggered = cam_->applied().triggered;
       if (cam_->control_lost()) {
         lose("its GVCP heartbeat failed (control lost)");
@@ -265,7 +280,10 @@ class CameraDriver : public Component {
   }
 
   void connected(std::unique_ptr<AravisCamera> cam) {
-    cam_ = std::move(cam);
+    {
+      std::lock_guard lk(cam_m_);
+      cam_ = std::move(cam);
+    }
     const auto& a = cam_->applied();
     counter_.reconnected();
     offset_.reset();
@@ -319,7 +337,11 @@ class CameraDriver : public Component {
   void lose(const std::string& why) {
     stats_base_ += cam_->stats();
     cam_->mark_lost();
-    zombie_ = std::move(cam_);  // released once the camera answers again (or abandoned at the end)
+    {
+      std::lock_guard lk(cam_m_);
+      zombie_ = std::move(cam_);  // released once the camera answers again (or abandoned at the end)
+    }
+    finish_trigger("the camera was lost");
     lost_ = true;
     ++losses_;
     streaming_ = false;
@@ -341,7 +363,7 @@ class CameraDriver : public Component {
       return;
     }
     const auto& a = cam_->applied();
-    const int64_t stamp = stamp_of(f);
+    const int64_t stamp = triggered_stamp().value_or(stamp_of(f));
     last_complete_ = last_buffer_;
 
     auto info = make_msg<CameraInfo>();
@@ -376,6 +398,7 @@ class CameraDriver : public Component {
     img->binning_y = static_cast<uint32_t>(a.binning_y);
     image_pub_->publish(std::move(img));
     ++frames_;
+    finish_trigger("");
     if (!streaming_ || degraded_)
       set_active("frames flowing (" + enc + " " + std::to_string(f.width) + "x" + std::to_string(f.height) + ")");
     ever_connected_ = true;
@@ -462,6 +485,8 @@ class CameraDriver : public Component {
     // its handles are abandoned (the process is ending) instead of released.
     if (!cam_ && !zombie_) return;
     const bool answers = !AravisCamera::is_ipv4(s_.address) || !AravisCamera::probe(s_.address, kProbeTimeout);
+    finish_trigger("the driver stops");
+    std::lock_guard lk(cam_m_);
     for (auto* c : {&cam_, &zombie_}) {
       if (!*c) continue;
       if (!answers) (*c)->abandon();
@@ -477,6 +502,75 @@ class CameraDriver : public Component {
   void wait(double s) {
     std::unique_lock lk(m_);
     cv_.wait_for(lk, std::chrono::duration<double>(s), [this] { return stop_; });
+  }
+
+  // ---- software triggers (executor timer; frames on the acquisition thread) -------
+  // In lockstep the trigger holds the round open until its frame is published, and the
+  // frame must be the rendering of the trigger's time: a simulated camera stamps each
+  // rendering with its simulated time, so an older one (rendered before this step's) is
+  // superseded by triggering again.
+
+  void trigger() {
+    std::lock_guard lk(cam_m_);
+    const int64_t now = ctx_.clock().now_ns();
+    if (!cam_) return;  // not connected: nothing to trigger (and nothing to wait for)
+    if (trig_) {
+      ++trigger_misses_;
+      ctx_.log().warn("camera {}: no frame for the trigger at {:.3f} s before the next one", s_.address,
+                      static_cast<double>(trig_->t_ns) * 1e-9);
+    }
+    trig_ = PendingTrigger{now, 0, 0, lockstep::Hold("camera frame")};
+    send_trigger_locked();
+  }
+
+  // cam_m_ held.
+  void send_trigger_locked() {
+    if (!trig_ || !cam_) return;
+    ++trig_->tries;
+    trig_->sent_s = steady_s();
+    try {
+      cam_->software_trigger();
+    } catch (const ConnectError& e) {
+      ctx_.log().warn("{}", e.what());
+    }
+  }
+
+  // The acquisition thread: whether a frame answers the pending trigger (else it is stale
+  // and the camera is triggered again, up to three times).
+  bool accept_triggered(const Frame& f) {
+    std::lock_guard lk(cam_m_);
+    if (!trig_ || !lockstep::enabled() || f.camera_ns >= trig_->t_ns || trig_->tries >= 3) return true;
+    if (superseded_++ < 5)
+      ctx_.log().info("camera {}: frame {} rendered at {:.3f} s is older than the trigger at {:.3f} s: triggering again",
+                      s_.address, f.frame_id, static_cast<double>(f.camera_ns) * 1e-9, static_cast<double>(trig_->t_ns) * 1e-9);
+    send_trigger_locked();
+    return false;
+  }
+
+  std::optional<int64_t> triggered_stamp() {
+    std::lock_guard lk(cam_m_);
+    if (trig_ && lockstep::enabled()) return trig_->t_ns;
+    return std::nullopt;
+  }
+
+  void check_trigger_timeout(double now) {
+    std::lock_guard lk(cam_m_);
+    if (!trig_ || now - trig_->sent_s < kTriggerTimeout) return;
+    if (trig_->tries < 3) {
+      send_trigger_locked();
+      return;
+    }
+    ++trigger_misses_;
+    ctx_.log().warn("camera {}: no frame for the trigger at {:.3f} s after {} tries", s_.address,
+                    static_cast<double>(trig_->t_ns) * 1e-9, trig_->tries);
+    trig_.reset();
+  }
+
+  void finish_trigger(const std::string& why) {
+    std::lock_guard lk(cam_m_);
+    if (!trig_) return;
+    if (!why.empty()) ++trigger_misses_;
+    trig_.reset();  // releases the lockstep hold
   }
 
   // ---- executor ----------------------------------------------------------------
@@ -518,7 +612,19 @@ class CameraDriver : public Component {
   double reconnect_min_ = 0.5, reconnect_max_ = 5.0;
   std::string frame_id_;
 
-  // Acquisition thread only.
+  // Software triggers: cam_m_ guards cam_ against the timer (the thread alone changes it).
+  struct PendingTrigger {
+    int64_t t_ns = 0;  // component clock at the trigger
+    int tries = 0;
+    double sent_s = 0;  // steady clock of the last TriggerSoftware
+    lockstep::Hold hold;
+  };
+  std::mutex cam_m_;
+  std::optional<PendingTrigger> trig_;
+  std::shared_ptr<Timer> trigger_timer_;
+  std::atomic<uint64_t> trigger_misses_{0}, superseded_{0};
+
+  // Acquisition thread only (and cam_m_ for the timer).
   std::unique_ptr<AravisCamera> cam_;
   std::unique_ptr<AravisCamera> zombie_;  // lost, not released yet (it would block on GVCP timeouts)
   FrameCounter counter_;

@@ -5,6 +5,7 @@ add_library(dockline_core SHARED
   src/runtime.cpp
   src/executor.cpp
   src/pubsub.cpp
+  src/lockstep.cpp
   src/log.cpp
   src/component.cpp
   src/generic.cpp

@@ -60,7 +60,11 @@ std::string tail_of(const std::string& path, size_t lines) {
 struct MissionOptions {
   std::string scenario;
   std::optional<uint64_t> seed;
-  double speed = 2.0;
+  // Lockstep (the default): the world waits for every process each step, runs as fast as
+  // the machine allows (speed 0) or at most `speed`, and guidance starts by itself
+  // (autostart), so a seed gives the same mission. Open loop: paced at `speed`, START sent.
+  bool lockstep = true;
+  double speed = 0.0;
   std::string report;
   double timeout_s = 0;  // wall; 0: from the scenario's duration
   bool quiet = false;
@@ -148,7 +152,9 @@ MissionSetup prepare_mission(const MissionOptions& o) {
   if (!getenv("CYCLONEDDS_URI")) setenv("CYCLONEDDS_URI", ("file://" + share + "/config/dds/loopback.xml").c_str(), 1);
   s.log = s.report + "/launch.log";
   s.launch_argv = {self_exe(), "launch", share + "/bringup/sim.launch.yaml", "scenario:=" + s.scenario,
-                   "speed:=" + fmt("%.3f", o.speed), "camera_fps:=" + fmt("%.2f", 4.0 * std::max(o.speed, 0.25)),
+                   "speed:=" + fmt("%.3f", o.speed), "lockstep:=" + std::string(o.lockstep ? "true" : "false"),
+                   "autostart:=" + std::string(o.lockstep ? "true" : "false"),
+                   "camera_fps:=" + fmt("%.2f", 4.0 * std::max(o.speed, 0.25)),
                    "dock_depth:=" + fmt("%.3f", b.dock_depth), "last_known_dock:=" + lk,
                    "dock_set_depth:=" + fmt("%.3f", sc.component_depth)};
   return s;
@@ -166,6 +172,7 @@ class MissionWatch {
   uint64_t last_request_id = 0;
   bool command_ok = false;
   double sim_t = 0, latch_t = NAN, final_offset = NAN, dist = NAN;
+  double start_stamp = NAN;  // [s] simulated: when the guidance left IDLE (from its status)
   // Contacts, from the truth: every one, however short (see on_truth).
   int contacts = 0, hard = 0;
   double max_contact = 0, last_contact = 0, latch_contact = NAN;  // [m/s]
@@ -210,6 +217,7 @@ class MissionWatch {
  private:
   void on_status(const m::MissionStatus& s) {
     std::lock_guard lk(mu);
+    if (s.state > 0 && state <= 0) start_stamp = static_cast<double>(s.header.stamp_ns) * 1e-9 - s.elapsed;
     state = s.state;
     retries = static_cast<int>(s.retries);
     reason = std::string(get_string(s.message));
@@ -277,11 +285,18 @@ class MissionWatch {
 // not be up yet, and a command sent before discovery completes is lost.
 class StartCommand {
  public:
-  StartCommand() : pub_(topic_in(kVehicleNs, topics::kMissionCommand), topics::kMissionCommand.qos) {}
+  // `autostart`: the guidance starts by itself (lockstep); the start is its first status
+  // out of IDLE, timed by the status itself (stamp minus elapsed), not by when we saw it.
+  explicit StartCommand(bool autostart)
+      : autostart_(autostart), pub_(topic_in(kVehicleNs, topics::kMissionCommand), topics::kMissionCommand.qos) {}
   bool started() const { return started_; }
   double start_t() const { return start_t_; }
   // One step, with `w` locked; the reason when the guidance refused it for a minute.
   std::optional<std::string> step(const MissionWatch& w, double wall) {
+    if (autostart_) {
+      if (!started_ && w.state > 0) started_ = true, start_t_ = w.start_stamp;
+      return std::nullopt;
+    }
     if (started_ || w.state < 0 || wall - last_send_ <= 1.0) return std::nullopt;  // not heard from the mission yet
     const bool echoed = request_id_ != 0 && w.last_request_id == request_id_;
     if (echoed && w.command_ok) {
@@ -303,6 +318,7 @@ class StartCommand {
   }
 
  private:
+  bool autostart_;
   Publisher<m::MissionCommand> pub_;
   uint64_t attempt_id_ = static_cast<uint64_t>(getpid()) * 1000, request_id_ = 0;  // unique across runs
   bool started_ = false;
@@ -337,7 +353,9 @@ std::optional<int> monitor_mission(const MissionOptions& o, const MissionSetup& 
                                    StartCommand& start, MissionResult& r) {
   const auto wall0 = std::chrono::steady_clock::now();
   auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(); };
-  const double wall_limit = o.timeout_s > 0 ? o.timeout_s : s.sc.duration_s / std::max(o.speed, 0.1) * 3 + 120;
+  // Lockstep runs at least at real time here; open loop at `speed`.
+  const double pace = o.lockstep ? std::max(o.speed, 1.0) : std::max(o.speed, 0.1);
+  const double wall_limit = o.timeout_s > 0 ? o.timeout_s : s.sc.duration_s / pace * 3 + 120;
   const bool tty = isatty(2);
   double last_print = -1, latched_since = NAN;
   std::optional<int> launcher_exit;
@@ -537,13 +555,16 @@ MissionResult run_mission(const MissionOptions& o) {
     return r;
   }
   if (!o.quiet)
-    std::fprintf(stderr, "mission: scenario %s (seed %llu), speed %.1f, report %s\n", o.scenario.c_str(),
-                 static_cast<unsigned long long>(s.sc.seed), o.speed, s.report.c_str());
+    std::fprintf(stderr, "mission: scenario %s (seed %llu), %s, report %s\n", o.scenario.c_str(),
+                 static_cast<unsigned long long>(s.sc.seed),
+                 o.lockstep ? (o.speed > 0 ? ("lockstep, at most " + fmt("%.1f", o.speed) + "x").c_str() : "lockstep, as fast as it goes")
+                            : ("open loop at " + fmt("%.1f", o.speed) + "x").c_str(),
+                 s.report.c_str());
   init_runtime("mission");
   Executor exec("mission", Runtime::get().clock());
   // Readers and the command writer exist before the launch, so nothing it says is missed.
   MissionWatch watch(exec, "dockline mission: " + s.sc.name + " (seed " + std::to_string(s.sc.seed) + ")");
-  StartCommand start;
+  StartCommand start(o.lockstep);
   exec.start_thread();
   const pid_t launcher = spawn_logged(s.launch_argv, s.log);
   MissionResult r;
@@ -570,9 +591,11 @@ int mission_run(Args& a) {
   MissionOptions o;
   o.scenario = a.option("--scenario").value_or("");
   if (o.scenario.empty())
-    throw Error("usage: dockline mission run --scenario FILE [--seed N] [--speed X] [--report DIR] [--dry-run]");
+    throw Error("usage: dockline mission run --scenario FILE [--seed N] [--open-loop] [--speed X] [--report DIR] [--dry-run]");
   if (auto s = a.option("--seed")) o.seed = static_cast<uint64_t>(std::stoull(*s));
-  o.speed = a.number("--speed", 2.0, 0.1, 20);
+  o.lockstep = !a.flag("--open-loop");
+  o.speed = a.number("--speed", o.lockstep ? 0.0 : 2.0, 0, 100);
+  if (!o.lockstep && o.speed <= 0) throw Error("--speed: an open-loop mission needs a pace > 0 (simulated seconds per wall second)");
   o.report = a.option("--report").value_or("mission-report");
   o.timeout_s = a.number("--timeout", 0, 0, 86400);
   o.quiet = a.flag("--quiet");
@@ -743,7 +766,7 @@ int cmd_mission(Args a) {
   if (!a.rest().empty()) a.rest().erase(a.rest().begin());
   if (what == "run") return mission_run(a);
   if (what == "montecarlo") return mission_montecarlo(a);
-  throw Error("usage: dockline mission run --scenario FILE [--seed N] [--speed X] [--report DIR] [--dry-run]\n"
+  throw Error("usage: dockline mission run --scenario FILE [--seed N] [--open-loop] [--speed X] [--report DIR] [--dry-run]\n"
               "       dockline mission montecarlo --scenario FILE --runs N --seed S [--jobs J]");
 }
 

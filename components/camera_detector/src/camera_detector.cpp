@@ -39,6 +39,33 @@ std::optional<FrameViews> frame_views(const cv::Mat& raw, std::string_view enc) 
   return v;
 }
 
+std::optional<FrameViews> frame_views(const cv::Mat& raw, std::string_view enc, const cv::Rect& colour) {
+  if (raw.type() != CV_8UC1) return std::nullopt;
+  FrameViews v;
+  if (enc == "mono8") {
+    v.grey = raw;
+    return v;
+  }
+  const int code = bayer_to_bgr_code(enc);
+  if (code < 0) return std::nullopt;
+  // cv::COLOR_Bayer??2BGR + 40 is the same mosaic's ??2GRAY (OpenCV's code table).
+  static_assert(cv::COLOR_BayerBG2GRAY - cv::COLOR_BayerBG2BGR == cv::COLOR_BayerRG2GRAY - cv::COLOR_BayerRG2BGR);
+  cv::cvtColor(raw, v.grey, code - cv::COLOR_BayerBG2BGR + cv::COLOR_BayerBG2GRAY);
+  // An even origin keeps the mosaic's phase; 4 px of margin keep the debayering's
+  // neighbourhood inside the window the same as in a whole-frame debayer.
+  const cv::Rect full(0, 0, raw.cols, raw.rows);
+  int x0 = std::max(0, (colour.x - 4) & ~1), y0 = std::max(0, (colour.y - 4) & ~1);
+  const int x1 = std::min(raw.cols, colour.x + colour.width + 4), y1 = std::min(raw.rows, colour.y + colour.height + 4);
+  const cv::Rect r = cv::Rect(x0, y0, std::max(0, x1 - x0), std::max(0, y1 - y0)) & full;
+  v.bgr.create(raw.rows, raw.cols, CV_8UC3);
+  if (r.width >= 2 && r.height >= 2) {
+    cv::Mat part;
+    cv::cvtColor(raw(r), part, code);
+    part.copyTo(v.bgr(r));
+  }
+  return v;
+}
+
 std::vector<LedBlob> detect_leds(const cv::Mat& image, const std::optional<cv::Rect>& roi, const LedParams& p,
                                  const Intrinsics& in) {
   cv::Rect r = roi.value_or(cv::Rect(0, 0, image.cols, image.rows)) & cv::Rect(0, 0, image.cols, image.rows);

@@ -29,6 +29,8 @@ class CameraDetector : public Component {
         .add_double("led_min_area", 20.0, "px^2", "smallest LED blob").range(1, 1e7)
         .add_bool("aruco", true, "detect ArUco markers and the dock's pose")
         .add_bool("aruco3", true, "OpenCV's faster ArUco3 detection mode")
+        .add_bool("aruco_in_roi", false, "with a fresh fusion/roi: look for markers only in it, grown by aruco_roi_margin on each side (else the whole frame)")
+        .add_double("aruco_roi_margin", 0.5, "-", "aruco_in_roi: growth of the window on each side, as a fraction of its size").range(0, 5)
         .add_int("dictionary", 0, "", "cv::aruco predefined dictionary (0 = DICT_4X4_50)").range(0, 20).read_only()
         .add_doubles("marker_ids", std::vector<double>{0, 1, 2, 3}, "", "ids of the four markers (yaw 0, 90, 180, 270 deg)")
         .read_only()
@@ -78,13 +80,30 @@ class CameraDetector : public Component {
     const PinholeCamera cam = in->for_image(win.x0, win.y0, static_cast<int>(im.roi_width),
                                             static_cast<int>(im.roi_height), win.bx, win.by);
     const std::string enc = im.encoding ? im.encoding : "";
+    auto& p = ctx_.params();
+    // ROI: the FLS-derived window, if fresh (in image pixels).
+    std::optional<cv::Rect> window;
+    bool search = true;
+    if (p.get<bool>("use_roi")) {
+      const double age = roi ? static_cast<double>(im.header.stamp_ns - roi->header.stamp_ns) * 1e-9 : 1e9;
+      if (roi && roi->valid && std::abs(age) <= p.get<double>("roi_max_age")) {
+        // fusion's window is in full-sensor pixels
+        const Eigen::Vector2d a = win.to_image(roi->x, roi->y);
+        const Eigen::Vector2d b = win.to_image(roi->x + roi->width, roi->y + roi->height);
+        window = cv::Rect(cv::Point(static_cast<int>(std::floor(a.x())), static_cast<int>(std::floor(a.y()))),
+                          cv::Point(static_cast<int>(std::ceil(b.x())), static_cast<int>(std::ceil(b.y()))));
+      }
+      else if (p.get<bool>("require_roi"))
+        search = false;
+    }
     std::optional<FrameViews> views;
     std::string why;
     if (im.data._length < static_cast<uint64_t>(im.step) * im.height || im.step < im.width) {
       why = "size " + std::to_string(im.data._length) + " bytes is short of step x height";
     } else {
       const cv::Mat raw(static_cast<int>(im.height), static_cast<int>(im.width), CV_8UC1, im.data._buffer, im.step);
-      views = frame_views(raw, enc);
+      // Colour only where the LEDs are searched (the whole frame without a window).
+      views = window ? frame_views(raw, enc, *window) : search ? frame_views(raw, enc) : frame_views(raw, enc, cv::Rect());
       if (!views) why = "encoding '" + enc + "' is not handled (mono8, bayer_rggb8, bayer_bggr8, bayer_gbrg8, bayer_grbg8)";
     }
     if (!why.empty()) {
@@ -100,22 +119,6 @@ class CameraDetector : public Component {
     }
     const cv::Mat& colour = views->bgr;
     const cv::Mat& grey = views->grey;
-    auto& p = ctx_.params();
-    // ROI: the FLS-derived window, if fresh.
-    std::optional<cv::Rect> window;
-    bool search = true;
-    if (p.get<bool>("use_roi")) {
-      const double age = roi ? static_cast<double>(im.header.stamp_ns - roi->header.stamp_ns) * 1e-9 : 1e9;
-      if (roi && roi->valid && std::abs(age) <= p.get<double>("roi_max_age")) {
-        // fusion's window is in full-sensor pixels
-        const Eigen::Vector2d a = win.to_image(roi->x, roi->y);
-        const Eigen::Vector2d b = win.to_image(roi->x + roi->width, roi->y + roi->height);
-        window = cv::Rect(cv::Point(static_cast<int>(std::floor(a.x())), static_cast<int>(std::floor(a.y()))),
-                          cv::Point(static_cast<int>(std::ceil(b.x())), static_cast<int>(std::ceil(b.y()))));
-      }
-      else if (p.get<bool>("require_roi"))
-        search = false;
-    }
     LedParams lp;
     lp.h_min = p.get<int>("h_min"), lp.h_max = p.get<int>("h_max"), lp.s_min = p.get<int>("s_min");
     lp.v_min = p.get<int>("v_min"), lp.v_saturated = p.get<int>("v_saturated");
@@ -138,7 +141,16 @@ class CameraDetector : public Component {
     }
     leds_pub_->publish(std::move(out));
     if (!p.get<bool>("aruco")) return;
-    auto found = markers_->detect(grey);
+    // Markers where the sonar and fusion put the dock, grown: a whole 9 MP frame costs
+    // ~20 ms of ArUco; without a fresh window the whole frame is searched.
+    std::optional<cv::Rect> marker_window;
+    if (window && p.get<bool>("aruco_in_roi")) {
+      const double g = p.get<double>("aruco_roi_margin");
+      const int mx = static_cast<int>(window->width * g), my = static_cast<int>(window->height * g);
+      marker_window = cv::Rect(window->x - mx, window->y - my, window->width + 2 * mx, window->height + 2 * my) &
+                      cv::Rect(0, 0, grey.cols, grey.rows);
+    }
+    auto found = markers_->detect(grey, marker_window);
     auto pose = estimate_dock_pose(found, geom_, cam);
     auto mk = make_msg<m::MarkerDetections>();
     mk->header.stamp_ns = im.header.stamp_ns;

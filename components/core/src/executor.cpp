@@ -1,9 +1,12 @@
 #include "dockline/core/executor.hpp"
 
 #include <algorithm>
+#include <tuple>
 
 #include "dockline/core/error.hpp"
+#include "dockline/core/lockstep.hpp"
 #include "dockline/core/log.hpp"
+#include "dockline/core/pubsub.hpp"
 #include "dockline/core/runtime.hpp"
 
 namespace dockline {
@@ -14,15 +17,18 @@ namespace {
 constexpr int64_t kMaxWaitNs = 50'000'000;
 }  // namespace
 
-Executor::Executor(std::string name, Clock& clock) : name_(std::move(name)), clock_(clock) {
+Executor::Executor(std::string name, Clock& clock, bool lockstep_exempt) : name_(std::move(name)), clock_(clock) {
+  lockstep_ = !lockstep_exempt && clock_.source() == ClockSource::Sim && lockstep::requested();
   dds_entity_t pp = Runtime::get().participant();
   waitset_ = dds_check(dds_create_waitset(pp), "create waitset for " + name_);
   wake_ = dds_check(dds_create_guardcondition(pp), "create guard condition for " + name_);
   dds_check(dds_waitset_attach(waitset_, wake_, 0), "attach guard condition");
-  if (clock_.source() == ClockSource::Sim) clock_listener_ = clock_.add_listener([this] { wake(); });
+  if (clock_.source() == ClockSource::Sim && !lockstep_) clock_listener_ = clock_.add_listener([this] { wake(); });
+  if (lockstep_) lockstep::detail::register_executor(this);
 }
 
 Executor::~Executor() {
+  if (lockstep_) lockstep::detail::unregister_executor(this);
   stop();
   if (clock_listener_) clock_.remove_listener(clock_listener_);
   dds_delete(waitset_);
@@ -74,7 +80,7 @@ void Executor::report_exception(const std::string& what) {
   }
 }
 
-int64_t Executor::fire_timers() {
+int64_t Executor::fire_timers(Which which, uint64_t* fired) {
   std::vector<std::shared_ptr<Timer>> due;
   int64_t wait = kMaxWaitNs;
   {
@@ -82,6 +88,7 @@ int64_t Executor::fire_timers() {
     std::erase_if(timers_, [](auto& t) { return t->cancelled(); });
     for (auto& t : timers_) {
       if (t->sim_time_ && !clock_.started()) continue;
+      if ((which == Which::Wall && t->sim_time_) || (which == Which::Sim && !t->sim_time_)) continue;
       int64_t now = t->sim_time_ ? clock_.now_ns() : Clock::steady_ns();
       if (now >= t->next_ns_) {
         due.push_back(t);
@@ -104,12 +111,73 @@ int64_t Executor::fire_timers() {
       report_exception("timer threw an exception that is not a std::exception");
     }
     add_stats(static_cast<double>(Clock::steady_ns() - t0) * 1e-9);
+    if (fired) ++*fired;
   }
   return due.empty() ? wait : 0;
 }
 
+void Executor::add_lockstep_source(SubscriptionBase* s) {
+  std::lock_guard lk(round_m_);
+  sources_.push_back(s);
+}
+
+void Executor::remove_lockstep_source(SubscriptionBase* s) {
+  std::lock_guard lk(round_m_);
+  std::erase(sources_, s);
+}
+
+bool Executor::request_round(int64_t tag, std::function<void(const RoundResult&)> done) {
+  if (!running_) return false;
+  {
+    std::lock_guard lk(round_m_);
+    round_pending_ = true;
+    round_tag_ = tag;
+    round_done_ = std::move(done);
+  }
+  wake();
+  return true;
+}
+
+// One lockstep round: the samples written before it (tag below the round's), by tag, then
+// by subscription (creation order), then by arrival; then the sim-time timers due. The
+// order depends only on what was written, never on when it arrived.
+void Executor::run_round() {
+  std::vector<SubscriptionBase*> sources;
+  int64_t tag;
+  std::function<void(const RoundResult&)> done;
+  {
+    std::lock_guard lk(round_m_);
+    if (!round_pending_) return;
+    round_pending_ = false;
+    tag = round_tag_;
+    done = std::move(round_done_);
+    sources = sources_;
+  }
+  struct Item {
+    int64_t tag;
+    std::size_t source;
+    uint64_t seq;
+    SubscriptionBase* sub;
+    std::shared_ptr<const void> sample;
+  };
+  std::vector<Item> items;
+  for (std::size_t i = 0; i < sources.size(); ++i)
+    sources[i]->lockstep_collect(tag, [&](int64_t t, uint64_t seq, std::shared_ptr<const void> s) {
+      items.push_back({t, i, seq, sources[i], std::move(s)});
+    });
+  std::sort(items.begin(), items.end(), [](const Item& a, const Item& b) {
+    return std::tie(a.tag, a.source, a.seq) < std::tie(b.tag, b.source, b.seq);
+  });
+  RoundResult r;
+  for (auto& it : items) it.sub->run_sample(it.sample);
+  r.samples = items.size();
+  fire_timers(Which::Sim, &r.timers);
+  if (done) done(r);
+}
+
 void Executor::spin_once(double timeout_s) {
-  int64_t wait = fire_timers();
+  if (lockstep_) run_round();
+  int64_t wait = fire_timers(lockstep_ ? Which::Wall : Which::All);
   wait = std::min<int64_t>(wait, static_cast<int64_t>(timeout_s * 1e9));
   dds_attach_t xs[64];
   dds_return_t n = dds_waitset_wait(waitset_, xs, 64, wait);
@@ -133,6 +201,7 @@ void Executor::spin_once(double timeout_s) {
     bool b;
     dds_take_guardcondition(wake_, &b);
   }
+  if (lockstep_) run_round();
 }
 
 void Executor::spin() {

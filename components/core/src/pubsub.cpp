@@ -5,6 +5,7 @@
 #include <functional>
 
 #include "dockline/core/error.hpp"
+#include "dockline/core/lockstep.hpp"
 #include "dockline/core/names.hpp"
 #include "dockline/core/runtime.hpp"
 
@@ -33,13 +34,15 @@ bool wait_matched(dds_entity_t e, uint32_t status, const std::function<bool()>& 
 
 void IntraTopic::add(IntraEndpoint* e) {
   std::shared_ptr<const void> last;
+  int64_t tag;
   {
     std::lock_guard lk(m_);
     subs_.push_back(e);
     last = last_latched_;
+    tag = last_latched_tag_;
   }
   // A late-joining latched subscriber gets the last latched sample, as DDS would.
-  if (last && e->wants_latched()) e->deliver_local(last);
+  if (last && e->wants_latched()) e->deliver_local(last, tag);
 }
 
 void IntraTopic::remove(IntraEndpoint* e) {
@@ -47,14 +50,15 @@ void IntraTopic::remove(IntraEndpoint* e) {
   std::erase(subs_, e);
 }
 
-std::size_t IntraTopic::deliver(const std::shared_ptr<const void>& s, bool reliable_writer, bool latched_writer) {
+std::size_t IntraTopic::deliver(const std::shared_ptr<const void>& s, bool reliable_writer, bool latched_writer,
+                                int64_t tag) {
   std::lock_guard lk(m_);
-  if (latched_writer) last_latched_ = s;
+  if (latched_writer) last_latched_ = s, last_latched_tag_ = tag;
   std::size_t n = 0;
   for (auto* e : subs_) {
     // Offered/requested rule: a best-effort writer does not match a reliable reader.
     if (e->reliable() && !reliable_writer) continue;
-    e->deliver_local(s);
+    e->deliver_local(s, tag);
     ++n;
   }
   return n;
@@ -85,6 +89,7 @@ PublisherBase::PublisherBase(const std::string& ros_name, const dds_topic_descri
 }
 
 PublisherBase::~PublisherBase() {
+  lockstep::detail::forget_writer(this);
   if (writer_ > 0) dds_delete(writer_);
 }
 
@@ -100,11 +105,14 @@ bool PublisherBase::wait_for_readers(uint32_t n, double timeout_s) const {
 
 bool PublisherBase::publish_raw(const std::shared_ptr<const void>& sample) {
   counters_->count++;
-  intra_->deliver(sample, is_reliable(qos_.profile), is_transient_local(qos_.profile));
+  // In a lockstep round the sample's source timestamp is its tag (the round it was written in).
+  const int64_t tag = lockstep::write_tag();
+  if (tag >= 0) lockstep::detail::note_written(this);
+  intra_->deliver(sample, is_reliable(qos_.profile), is_transient_local(qos_.profile), tag);
   // Volatile samples with no remote reader have nobody to go to over DDS: skip the
   // serialisation. Transient-local ones are kept by the writer for late joiners.
   if (!is_transient_local(qos_.profile) && remote_readers() == 0) return true;
-  dds_return_t rc = dds_write(writer_, sample.get());
+  dds_return_t rc = tag >= 0 ? dds_write_ts(writer_, sample.get(), tag) : dds_write(writer_, sample.get());
   if (rc < 0) {
     counters_->dropped++;
     return false;
@@ -132,6 +140,7 @@ SubscriptionBase::SubscriptionBase(const std::string& ros_name, const dds_topic_
 }
 
 void SubscriptionBase::activate() {
+  if (exec_.lockstep()) exec_.add_lockstep_source(this);
   exec_.attach(readcond_, this);
   exec_.attach(guard_, this);
   intra_->add(this);
@@ -139,6 +148,7 @@ void SubscriptionBase::activate() {
 
 void SubscriptionBase::deactivate() {
   if (!intra_) return;
+  if (exec_.lockstep()) exec_.remove_lockstep_source(this);
   intra_->remove(this);
   exec_.detach(readcond_);
   exec_.detach(guard_);
@@ -161,14 +171,14 @@ bool SubscriptionBase::wait_for_writers(uint32_t n, double timeout_s) const {
   return wait_matched(reader_, DDS_SUBSCRIPTION_MATCHED_STATUS, [&] { return remote_writers() >= n; }, timeout_s);
 }
 
-void SubscriptionBase::deliver_local(const std::shared_ptr<const void>& sample) {
+void SubscriptionBase::deliver_local(const std::shared_ptr<const void>& sample, int64_t tag) {
   {
     std::lock_guard lk(qm_);
     if (queue_.size() >= max_queue_) {
       queue_.pop_front();  // keep-last semantics: the oldest goes
       counters_->dropped++;
     }
-    queue_.push_back(sample);
+    queue_.emplace_back(sample, tag);
   }
   dds_set_guardcondition(guard_, true);
 }
@@ -187,18 +197,30 @@ void SubscriptionBase::run(const std::shared_ptr<const void>& sample) {
   exec_.add_stats(static_cast<double>(Clock::steady_ns() - t0) * 1e-9);
 }
 
-void SubscriptionBase::execute() {
+void SubscriptionBase::arrived(std::shared_ptr<const void> sample, int64_t tag) {
+  if (!exec_.lockstep() || !lockstep::is_round_tag(tag)) {
+    run(sample);
+    return;
+  }
+  if (pending_.size() >= max_queue_) {
+    pending_.pop_front();  // keep-last, as the queue and the reader's history
+    counters_->dropped++;
+  }
+  pending_.push_back({tag, arrivals_++, std::move(sample)});
+}
+
+void SubscriptionBase::take_arrived() {
   bool b;
   dds_take_guardcondition(guard_, &b);
   while (true) {
-    std::shared_ptr<const void> s;
+    std::pair<std::shared_ptr<const void>, int64_t> s;
     {
       std::lock_guard lk(qm_);
       if (queue_.empty()) break;
       s = std::move(queue_.front());
       queue_.pop_front();
     }
-    run(s);
+    arrived(std::move(s.first), s.second);
   }
   // Samples from other processes: deserialised into a sample we own, then shared.
   while (true) {
@@ -213,11 +235,33 @@ void SubscriptionBase::execute() {
       continue;
     }
     const auto* d = desc_;
-    run(std::shared_ptr<const void>(p, [d](const void* q) { free_sample(const_cast<void*>(q), d); }));
+    arrived(std::shared_ptr<const void>(p, [d](const void* q) { free_sample(const_cast<void*>(q), d); }),
+            info.source_timestamp);
   }
   dds_sample_lost_status_t lost{};
   if (dds_get_sample_lost_status(reader_, &lost) == 0 && lost.total_count_change > 0)
     counters_->dropped += static_cast<uint64_t>(lost.total_count_change);
+}
+
+void SubscriptionBase::execute() { take_arrived(); }
+
+void SubscriptionBase::lockstep_collect(int64_t tag,
+                                        const std::function<void(int64_t, uint64_t, std::shared_ptr<const void>)>& out) {
+  take_arrived();
+  while (!pending_.empty() && pending_.front().tag < tag) {
+    out(pending_.front().tag, pending_.front().seq, std::move(pending_.front().sample));
+    pending_.pop_front();
+  }
+  // Later-tagged samples behind an earlier one (two writers) are rare; keep arrival order
+  // among those that qualify.
+  for (auto it = pending_.begin(); it != pending_.end();) {
+    if (it->tag < tag) {
+      out(it->tag, it->seq, std::move(it->sample));
+      it = pending_.erase(it);
+    } else {
+      ++it;
+    }
+  }
 }
 
 }  // namespace dockline

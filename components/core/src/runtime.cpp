@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "dockline/base/error.hpp"
+#include "dockline/core/lockstep.hpp"
 #include "dockline/core/names.hpp"
 #include "dockline/core/pubsub.hpp"
 #include "dockline/core/runtime_topics.hpp"
@@ -83,12 +84,17 @@ Runtime::Runtime(const RuntimeOptions& opts) : opts_(opts) {
 }
 
 Runtime::~Runtime() {
+  lockstep::detail::stop_agent();
   sim_follower_.reset();
   if (participant_ > 0) dds_delete(participant_);
 }
 
 void Runtime::start_sim_clock() {
-  if (opts_.clock == ClockSource::Sim && !sim_follower_) sim_follower_ = std::make_unique<SimClockFollower>(*clock_);
+  if (opts_.clock != ClockSource::Sim) return;
+  // In lockstep the world's probes set the clock (each step's samples are handled before
+  // the time moves on); /clock is then only for tools.
+  if (lockstep::requested()) lockstep::detail::start_agent();
+  else if (!sim_follower_) sim_follower_ = std::make_unique<SimClockFollower>(*clock_);
 }
 
 Runtime& Runtime::init(const RuntimeOptions& opts) {

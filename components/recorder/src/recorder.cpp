@@ -67,7 +67,7 @@ struct Recording::Impl {
     std::deque<std::pair<int64_t, std::shared_ptr<const void>>> q;
     std::size_t max = 16;
     uint64_t dropped = 0;
-    void deliver_local(const std::shared_ptr<const void>& s) override {
+    void deliver_local(const std::shared_ptr<const void>& s, int64_t /*tag*/) override {
       {
         std::lock_guard lk(m);
         if (q.size() >= max) {

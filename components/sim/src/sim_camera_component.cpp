@@ -8,6 +8,8 @@
 #include <arv.h>
 
 #include <array>
+#include <chrono>
+#include <condition_variable>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -18,6 +20,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "dockline/core/component.hpp"
+#include "dockline/core/lockstep.hpp"
 #include "dockline/sim/camera_model.hpp"
 #include "dockline/sim/scene.hpp"
 #include "dockline/topics.hpp"
@@ -117,6 +120,10 @@ class SimCamera : public Component {
     arv_fake_camera_write_register(cam, ARV_FAKE_CAMERA_REGISTER_WIDTH, static_cast<guint32>(in_.width));
     arv_fake_camera_write_register(cam, ARV_FAKE_CAMERA_REGISTER_HEIGHT, static_cast<guint32>(in_.height));
     arv_fake_camera_set_fill_pattern(cam, &SimCamera::fill, this);
+    // A software trigger is served at the fake camera's next frame slot: make them 1 ms
+    // apart, or a triggered frame waits up to a slot of Aravis's default rate.
+    arv_fake_camera_set_trigger_frequency(cam, 1000.0);
+    lockstep_ = lockstep::enabled();
     ctx.subscribe(topics::kGroundTruth, [this](const MsgPtr<m::GroundTruth>& g) {
       std::lock_guard lk(pose_m_);
       truth_ = g;
@@ -165,10 +172,15 @@ class SimCamera : public Component {
     auto scene = sim::build_camera_scene(sc_, geom_, w, mount_);
     scene.env.led_intensity *= ctx_.params().get<double>("led_intensity");
     model_.render(scene, n_++, back_, bayer);
-    std::lock_guard lk(frame_m_);
-    std::swap(frame_, back_);
-    frame_bayer_ = bayer;
-    converted_.release();  // of the previous frame
+    {
+      std::lock_guard lk(frame_m_);
+      std::swap(frame_, back_);
+      frame_bayer_ = bayer;
+      frame_stamp_ns_ = ctx_.clock().now_ns();
+      ++frame_seq_;
+      converted_.release();  // of the previous frame
+    }
+    frame_cv_.notify_all();
   }
 
   // The newest frame as what a client's format needs (frame_m_ held): BGR for a Bayer
@@ -212,7 +224,15 @@ class SimCamera : public Component {
     const auto cell = bayer_cell(pixel_format);
     const int bpp = pixel_format == ARV_PIXEL_FORMAT_MONO_16 ? 2 : 1;
     bx = std::max<guint32>(1, bx), by = std::max<guint32>(1, by);
-    std::lock_guard lk(me->frame_m_);
+    std::unique_lock lk(me->frame_m_);
+    if (me->lockstep_) {
+      // Lockstep: each trigger gets a rendering newer than the last one served (this step's,
+      // rendered by the timer in the same round), stamped with its simulated time; the
+      // driver triggers again for one older than its trigger.
+      me->frame_cv_.wait_for(lk, std::chrono::seconds(1), [me] { return me->frame_seq_ > me->served_seq_; });
+      me->served_seq_ = me->frame_seq_;
+      arv_buffer_set_timestamp(buffer, static_cast<guint64>(std::max<int64_t>(0, me->frame_stamp_ns_)));
+    }
     const cv::Mat& f = me->frame_;
     if (f.empty()) return;
     // The region in sensor pixels; out's pixels beyond the sensor stay black.
@@ -264,6 +284,10 @@ class SimCamera : public Component {
   guint32 logged_pf_ = 0;     // the PixelFormat last logged (render timer only)
   uint64_t n_ = 0;
   std::shared_ptr<Timer> timer_;
+  bool lockstep_ = false;
+  std::condition_variable frame_cv_;
+  int64_t frame_stamp_ns_ = -1;          // simulated time of frame_ (frame_m_)
+  uint64_t frame_seq_ = 0, served_seq_ = 0;  // renderings made, the last one served (frame_m_)
 };
 
 }  // namespace dockline::sim

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "dockline/core/component.hpp"
+#include "dockline/core/lockstep.hpp"
 #include "dockline/sim/world.hpp"
 #include "dockline/topics.hpp"
 
@@ -21,8 +22,13 @@ class WorldComponent : public Component {
     return ParamSchema()
         .add_string("scenario", std::nullopt, "scenario file (config/scenarios/*.yaml)")
         .read_only()
-        .add_double("speed", 5.0, "-", "simulated seconds per wall second (0: as fast as possible)")
+        .add_double("speed", 5.0, "-", "simulated seconds per wall second (0: as fast as possible); in lockstep an upper bound")
         .range(0, 1000)
+        .add_strings("lockstep_processes", std::vector<std::string>{}, "lockstep ($DOCKLINE_LOCKSTEP=1): the processes (launch container names, this one's included) that must answer each round; empty: whoever answers the roll call")
+        .read_only()
+        .add_double("lockstep_deadline", 20.0, "s", "lockstep: wall time a process may take for one round before the world names it and goes on without it")
+        .range(0.5, 600)
+        .read_only()
         .add_double("physics_rate", 100.0, "Hz", "physics step rate (simulated)")
         .range(20, 2000)
         .read_only()
@@ -86,11 +92,19 @@ class WorldComponent : public Component {
     ctx.log().info("scenario {} ({}): vehicle at [{:.1f}, {:.1f}, {:.1f}] m, component at {:.2f} m, Hs {:.2f} m",
                    world_.scenario().file, world_.scenario().name, world_.vehicle().p.x(), world_.vehicle().p.y(),
                    world_.vehicle().p.z(), world_.scenario().component_depth, world_.scenario().wave_hs);
+    if (lockstep::enabled()) {
+      lockstep::Master::Options o;
+      o.processes = ctx.params().get<std::vector<std::string>>("lockstep_processes");
+      o.deadline_s = ctx.params().get<double>("lockstep_deadline");
+      o.on_problem = [this](const std::string& line) { ctx_.log().error("{}", line); };
+      master_ = std::make_unique<lockstep::Master>(o);
+    }
     thread_ = std::thread([this] { run(); });
   }
 
   ~WorldComponent() override {
     stop_ = true;
+    if (master_) master_->stop();
     if (thread_.joinable()) thread_.join();
   }
 
@@ -231,17 +245,30 @@ class WorldComponent : public Component {
     int64_t sim_ns = 0;
     double sim_at_wall0 = 0;
     double speed = ctx_.params().get<double>("speed");
+    if (master_) {
+      ctx_.log().info("lockstep: waiting for {}", describe_processes());
+      master_->roll_call();
+      wall0 = Clock::steady_ns();
+    }
     for (uint64_t k = 0; !stop_; ++k) {
       {
         std::lock_guard lk(m_);
         if (k > 0) world_.step(dt);
       }
       sim_ns = static_cast<int64_t>(k) * dt_ns;
+      // Lockstep: the step's samples (tagged with its time), then its rounds: nothing
+      // moves on until every process has handled them and what they caused.
+      if (master_) master_->begin_writes(sim_ns);
       auto c = make_msg<m::Clock>();
       c->time_ns = sim_ns;
       c->rate = speed;
       clock_pub_->publish(std::move(c));
       publish_all(sim_ns, k);
+      if (master_) {
+        master_->end_writes();
+        master_->run_step(sim_ns);
+        if (Clock::steady_ns() - last_report_ns_ > 10'000'000'000LL) report_lockstep(sim_ns, wall0);
+      }
       // Pace against the wall clock; a changed speed restarts the pacing reference.
       double s = ctx_.params().get<double>("speed");
       if (s != speed) {
@@ -262,7 +289,29 @@ class WorldComponent : public Component {
     }
   }
 
+  // Where the wall time goes, every 10 s: steps, rounds and each process's busy time.
+  void report_lockstep(int64_t sim_ns, int64_t wall0) {
+    last_report_ns_ = Clock::steady_ns();
+    const auto st = master_->stats();
+    const double wall = static_cast<double>(last_report_ns_ - wall0) * 1e-9;
+    std::string busy;
+    for (auto& [n, b] : st.busy_s) busy += " " + n + "=" + std::to_string(static_cast<int>(b * 1000 / std::max(wall, 1e-3) * 0.1 + 0.5)) + "%";
+    ctx_.log().info("lockstep: {:.1f} s simulated in {:.1f} s ({:.2f}x), {} steps, {} rounds, waiting {:.1f} s; busy{}",
+                    static_cast<double>(sim_ns) * 1e-9, wall, static_cast<double>(sim_ns) * 1e-9 / std::max(wall, 1e-3),
+                    st.steps, st.rounds, st.wait_s, busy);
+  }
+
+  std::string describe_processes() const {
+    auto p = ctx_.params().get<std::vector<std::string>>("lockstep_processes");
+    if (p.empty()) return "whoever answers the roll call";
+    std::string s;
+    for (auto& n : p) s += (s.empty() ? "" : ", ") + n;
+    return s;
+  }
+
   Context& ctx_;
+  std::unique_ptr<lockstep::Master> master_;
+  int64_t last_report_ns_ = 0;
   World world_;
   std::mutex m_;
   std::atomic<bool> stop_{false};

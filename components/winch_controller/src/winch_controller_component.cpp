@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "dockline/core/component.hpp"
+#include "dockline/core/lockstep.hpp"
 #include "dockline/topics.hpp"
 #include "dockline/winch_controller/winch_controller.hpp"
 
@@ -182,7 +183,12 @@ class WinchControllerComponent : public Component {
       { std::lock_guard lk(w->m); }
       w->cv.notify_one();
     });
-    thread_ = std::thread([this] { run(); });
+    // In lockstep the loop is a timer of the executor, so that each control step runs in
+    // the round of its simulated time (a thread of its own would race the world).
+    if (lockstep::enabled())
+      loop_timer_ = ctx.timer(static_cast<double>(period_ns_) * 1e-9, [this] { control_step(ctx_.clock().now_ns()); });
+    else
+      thread_ = std::thread([this] { run(); });
   }
 
   ~WinchControllerComponent() override {
@@ -256,36 +262,41 @@ class WinchControllerComponent : public Component {
     Clock& clk = ctx_.clock();
     if (!wait_until_ns(0)) return;
     int64_t next = clk.now_ns();
-    for (int64_t k = 0; wait_until_ns(next); ++k) {
+    for (; wait_until_ns(next);) {
       const int64_t now = clk.now_ns();
-      Status st;
-      std::vector<std::string> events;
-      std::optional<Feedback> fb = hw_.feedback();
-      {
-        std::lock_guard lk(ctl_m_);
-        ctl_->tick(static_cast<double>(now) * 1e-9, hw_);
-        st = ctl_->status();
-        events = ctl_->take_events();
-      }
-      for (auto& e : events) {
-        if (e.starts_with("fault") || e.starts_with("command refused") || e.starts_with("kill")) ctx_.log().warn("{}", e);
-        else ctx_.log().info("{}", e);
-      }
-      publish_status(st, now);
-      if (k % health_every_ == 0) publish_health(st, fb, now);
-      // Node state follows the faults (names only, so the heartbeat does not change every
-      // step); back to ACTIVE after a second without one, so a blip is one report, not a flurry.
-      if (st.faults || !st.feedback_ok) {
-        ctx_.set_state(NodeState::Error, st.faults ? "winch faults: " + fault_names(st.faults) : "no winch feedback");
-        last_fault_ns_ = now;
-      } else if (now - last_fault_ns_ > 1'000'000'000) {
-        ctx_.set_state(NodeState::Active);
-      }
+      control_step(now);
       // Fixed rate: the next tick boundary after now. After a stall (or a jump of simulated
       // time) the missed ticks are skipped, not run back to back at one instant.
       next += period_ns_;
       const int64_t after = clk.now_ns();
       if (next <= after) next += ((after - next) / period_ns_ + 1) * period_ns_;
+    }
+  }
+
+  // One control step at `now` (the loop thread, or the lockstep timer).
+  void control_step(int64_t now) {
+    Status st;
+    std::vector<std::string> events;
+    std::optional<Feedback> fb = hw_.feedback();
+    {
+      std::lock_guard lk(ctl_m_);
+      ctl_->tick(static_cast<double>(now) * 1e-9, hw_);
+      st = ctl_->status();
+      events = ctl_->take_events();
+    }
+    for (auto& e : events) {
+      if (e.starts_with("fault") || e.starts_with("command refused") || e.starts_with("kill")) ctx_.log().warn("{}", e);
+      else ctx_.log().info("{}", e);
+    }
+    publish_status(st, now);
+    if (steps_++ % health_every_ == 0) publish_health(st, fb, now);
+    // Node state follows the faults (names only, so the heartbeat does not change every
+    // step); back to ACTIVE after a second without one, so a blip is one report, not a flurry.
+    if (st.faults || !st.feedback_ok) {
+      ctx_.set_state(NodeState::Error, st.faults ? "winch faults: " + fault_names(st.faults) : "no winch feedback");
+      last_fault_ns_ = now;
+    } else if (now - last_fault_ns_ > 1'000'000'000) {
+      ctx_.set_state(NodeState::Active);
     }
   }
 
@@ -352,6 +363,8 @@ class WinchControllerComponent : public Component {
   std::shared_ptr<Wake> wake_ = std::make_shared<Wake>();
   int listener_ = 0;
   std::thread thread_;
+  std::shared_ptr<Timer> loop_timer_;  // lockstep: the loop as an executor timer
+  int64_t steps_ = 0;
 };
 
 }  // namespace dockline::winch_controller

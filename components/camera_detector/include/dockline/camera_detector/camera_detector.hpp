@@ -37,6 +37,10 @@ int bayer_to_bgr_code(std::string_view encoding);
 // `raw` (CV_8UC1, one byte per pixel) in the encoding `encoding` as the detectors' views:
 // mono8 as grey; bayer_*8 debayered. nullopt: an encoding the detector does not handle.
 std::optional<FrameViews> frame_views(const cv::Mat& raw, std::string_view encoding);
+// The same with the colour only where it is searched: `bgr` is full size but debayered
+// only inside `colour` (aligned to the mosaic's 2x2 cells, with a margin); `grey` is the
+// whole frame, straight from the mosaic. A tenth of the work for a small window.
+std::optional<FrameViews> frame_views(const cv::Mat& raw, std::string_view encoding, const cv::Rect& colour);
 
 struct LedParams {
   // HSV (OpenCV: H 0..180). Saturated centres (V >= v_saturated) pass at any hue and saturation.

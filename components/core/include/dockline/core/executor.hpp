@@ -46,9 +46,17 @@ class Timer {
   std::function<void()> cb_;
 };
 
+class SubscriptionBase;
+
+// What one lockstep round ran on one executor (core/lockstep.hpp).
+struct RoundResult {
+  uint64_t samples = 0, timers = 0;
+};
+
 class Executor {
  public:
-  Executor(std::string name, Clock& clock);
+  // `lockstep_exempt`: never takes part in lockstep rounds (the runtime's own services).
+  Executor(std::string name, Clock& clock, bool lockstep_exempt = false);
   ~Executor();
   Executor(const Executor&) = delete;
   Executor& operator=(const Executor&) = delete;
@@ -86,8 +94,19 @@ class Executor {
   void report_exception(const std::string& what);
   uint64_t exceptions() const { return exceptions_; }
 
+  // Lockstep (core/lockstep.hpp): this executor's sim-time timers and the samples written
+  // in rounds run only inside rounds, in a fixed order.
+  bool lockstep() const { return lockstep_; }
+  void add_lockstep_source(SubscriptionBase* s);
+  void remove_lockstep_source(SubscriptionBase* s);
+  // Asks the executor's thread to run a round (samples tagged before `tag`, then due
+  // timers); `done` is called from that thread when it has. False when not spinning.
+  bool request_round(int64_t tag, std::function<void(const RoundResult&)> done);
+
  private:
-  int64_t fire_timers();   // returns ns until the next wall deadline (or a cap)
+  enum class Which { All, Wall, Sim };
+  int64_t fire_timers(Which which = Which::All, uint64_t* fired = nullptr);  // ns until the next wall deadline (or a cap)
+  void run_round();
   std::string name_;
   Clock& clock_;
   dds_entity_t waitset_ = 0;
@@ -103,6 +122,12 @@ class Executor {
   std::mutex exc_m_;
   ExceptionHandler on_exception_;
   std::atomic<uint64_t> exceptions_{0};
+  bool lockstep_ = false;
+  std::vector<SubscriptionBase*> sources_;  // lockstep: in creation order (the order of a round)
+  std::mutex round_m_;
+  bool round_pending_ = false;
+  int64_t round_tag_ = 0;
+  std::function<void(const RoundResult&)> round_done_;
 };
 
 }  // namespace dockline

@@ -30,7 +30,8 @@ struct EndpointCounters {
 class IntraEndpoint {
  public:
   virtual ~IntraEndpoint() = default;
-  virtual void deliver_local(const std::shared_ptr<const void>& sample) = 0;
+  // `tag`: the sample's lockstep tag (lockstep::write_tag() when it was written).
+  virtual void deliver_local(const std::shared_ptr<const void>& sample, int64_t tag) = 0;
   virtual bool reliable() const = 0;
   virtual bool wants_latched() const = 0;
 };
@@ -43,12 +44,13 @@ class IntraTopic {
   void add(IntraEndpoint* e);
   void remove(IntraEndpoint* e);
   // Delivers to every matching local subscriber; returns how many got it.
-  std::size_t deliver(const std::shared_ptr<const void>& s, bool reliable_writer, bool latched_writer);
+  std::size_t deliver(const std::shared_ptr<const void>& s, bool reliable_writer, bool latched_writer, int64_t tag);
 
  private:
   std::mutex m_;
   std::vector<IntraEndpoint*> subs_;
   std::shared_ptr<const void> last_latched_;
+  int64_t last_latched_tag_ = -1;
 };
 
 class IntraBus {
@@ -115,10 +117,16 @@ class SubscriptionBase : public IntraEndpoint, public Waitable {
   uint32_t remote_writers() const;
   bool wait_for_writers(uint32_t n, double timeout_s) const;
 
-  void deliver_local(const std::shared_ptr<const void>& sample) override;
+  void deliver_local(const std::shared_ptr<const void>& sample, int64_t tag) override;
   bool reliable() const override { return is_reliable(qos_.profile); }
   bool wants_latched() const override { return is_transient_local(qos_.profile); }
   void execute() override;
+
+  // Lockstep (the executor's thread): hands over, in arrival order, the samples tagged
+  // before `tag` (handled by the round), keeping the later ones for a later round.
+  void lockstep_collect(int64_t tag, const std::function<void(int64_t, uint64_t, std::shared_ptr<const void>)>& out);
+  // Runs the callback on one sample, guarded and counted.
+  void run_sample(const std::shared_ptr<const void>& sample) { run(sample); }
 
  protected:
   virtual void invoke(const std::shared_ptr<const void>& sample) = 0;
@@ -130,6 +138,10 @@ class SubscriptionBase : public IntraEndpoint, public Waitable {
 
  private:
   void run(const std::shared_ptr<const void>& sample);
+  // Takes what arrived (intra-process queue, DDS); outside lockstep runs it, in lockstep
+  // keeps the samples written in rounds for lockstep_collect and runs the others.
+  void take_arrived();
+  void arrived(std::shared_ptr<const void> sample, int64_t tag);
   std::string name_;
   const dds_topic_descriptor_t* desc_;
   QosSpec qos_;
@@ -139,8 +151,15 @@ class SubscriptionBase : public IntraEndpoint, public Waitable {
   dds_entity_t guard_ = 0;
   std::shared_ptr<IntraTopic> intra_;
   std::mutex qm_;
-  std::deque<std::shared_ptr<const void>> queue_;
+  std::deque<std::pair<std::shared_ptr<const void>, int64_t>> queue_;  // sample, lockstep tag
   std::size_t max_queue_;
+  struct Pending {
+    int64_t tag;
+    uint64_t seq;
+    std::shared_ptr<const void> sample;
+  };
+  std::deque<Pending> pending_;  // lockstep: waiting for their round (executor thread only)
+  uint64_t arrivals_ = 0;
   std::shared_ptr<EndpointCounters> counters_;
 };
 

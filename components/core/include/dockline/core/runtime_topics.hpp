@@ -6,6 +6,8 @@
 #include "dockline_msgs/core.h"
 
 DOCKLINE_MSG(dockline_msgs_msg_dds__Clock_)
+DOCKLINE_MSG(dockline_msgs_msg_dds__LockstepProbe_)
+DOCKLINE_MSG(dockline_msgs_msg_dds__LockstepReport_)
 DOCKLINE_MSG(dockline_msgs_msg_dds__Heartbeat_)
 DOCKLINE_MSG(dockline_msgs_msg_dds__LogRecord_)
 DOCKLINE_MSG(dockline_msgs_msg_dds__ParamRequest_)
@@ -16,6 +18,8 @@ namespace dockline::topics {
 
 namespace m {
 using Clock = dockline_msgs_msg_dds__Clock_;
+using LockstepProbe = dockline_msgs_msg_dds__LockstepProbe_;
+using LockstepReport = dockline_msgs_msg_dds__LockstepReport_;
 using Heartbeat = dockline_msgs_msg_dds__Heartbeat_;
 using LogRecord = dockline_msgs_msg_dds__LogRecord_;
 using ParamRequest = dockline_msgs_msg_dds__ParamRequest_;
@@ -25,6 +29,10 @@ using ParameterEvent = dockline_msgs_msg_dds__ParameterEvent_;
 
 // Runtime topics (global).
 inline constexpr Topic<m::Clock> kClock{"/clock", {QosProfile::SensorData, 1}};
+// Lockstep (core/lockstep.hpp): the world's probes and the processes' answers. Reliable:
+// a lost probe or answer would stall the world until its deadline.
+inline constexpr Topic<m::LockstepProbe> kLockstepProbe{"/dockline/lockstep/probe", {QosProfile::ReliableState, 8}};
+inline constexpr Topic<m::LockstepReport> kLockstepReport{"/dockline/lockstep/report", {QosProfile::Command, 256}};
 inline constexpr Topic<m::Heartbeat> kHeartbeat{"/dockline/heartbeat", {QosProfile::Latched, 1}};
 // Heartbeats carry no key, so every component's writer feeds one instance: a reader
 // keeps many samples, or the burst of latched heartbeats at start-up overwrites itself.
