@@ -12,6 +12,7 @@ add_executable(dockline
   cli/eval_table3.cpp
   cli/cmd_scenario.cpp
   cli/cmd_mission.cpp
+  cli/cmd_montecarlo.cpp
   cli/plot_trajectory.cpp
   cli/cmd_plot.cpp
   cli/cmd_record.cpp

@@ -1,0 +1,48 @@
+#pragma once
+// What `mission run` (cmd_mission.cpp) and its campaigns, `mission montecarlo`
+// (cmd_montecarlo.cpp), share: the result line, the derived scenario, the child
+// processes and the interrupt flag.
+#include <sys/types.h>
+
+#include <atomic>
+#include <cmath>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+#include "cli.hpp"
+
+namespace dockline::cli {
+
+// The result line's fields (print_result, parse_result) and what the report adds.
+struct MissionResult {
+  std::string result = "failed";  // the verdict: docked | aborted | failed
+  std::string guidance = "-";     // the guidance's final state
+  std::string truth = "free";     // the truth at the end: latched | free
+  double time_s = NAN, final_offset_m = NAN;
+  double contact_speed_mps = 0;      // [m/s] the contact that latched (else the latest one), from the truth
+  double max_contact_speed_mps = 0;  // [m/s] the fastest of all contacts, from the truth
+  double wall_s = NAN;
+  int retries = 0, contacts = 0, hard_contacts = 0;
+  std::string reason;  // what ended the run: the guidance's last word, a timeout, an interrupt
+  std::string why;     // why the verdict is what it is
+};
+
+// The fields of a result line (`mission result=... wall_s=...`), by name.
+MissionResult parse_result(const std::string& line);
+
+// Rewrites the scenario with overrides (seed, Monte Carlo draws) into `dir`/scenario.yaml
+// and validates it; returns its path.
+std::string derived_scenario(const std::string& src, const std::string& dir, const std::function<void(YAML::Node&)>& edit);
+
+// Starts `argv` with stdout+stderr to `log`, in its own process group; it dies with us.
+pid_t spawn_logged(const std::vector<std::string>& argv, const std::string& log);
+
+// Set by the SIGINT handlers of `mission run` and `mission montecarlo`.
+extern std::atomic<bool> g_interrupted;
+
+int mission_montecarlo(Args& a);  // cmd_montecarlo.cpp
+
+}  // namespace dockline::cli
