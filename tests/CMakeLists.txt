@@ -90,6 +90,10 @@ dockline_test(int_mission integration/test_mission.cpp LOCK gige_camera)
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
 target_include_directories(int_mission SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(int_mission PRIVATE ${OpenCV_LIBS} yaml-cpp)
+# Campaign dry runs and merges: nothing is launched, so no lock.
+dockline_test(int_montecarlo integration/test_montecarlo.cpp)
+target_include_directories(int_montecarlo SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(int_montecarlo PRIVATE ${OpenCV_LIBS})
 # --- plot ---
 dockline_test(int_plot integration/test_plot.cpp)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)  # the test decodes the PNGs

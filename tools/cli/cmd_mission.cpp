@@ -1,5 +1,5 @@
 // dockline mission run, guidance graph: the SIL docking mission as the main job (its
-// campaigns, `mission montecarlo`, are in cmd_montecarlo.cpp). `mission run`
+// campaigns, `mission montecarlo | merge`, are in cmd_montecarlo.cpp). `mission run`
 // launches bringup/sim.launch.yaml (simulator, simulated camera, vehicle and dock
 // computers as separate processes), briefs the vehicle with the operator's believed dock
 // position (sim::operator_briefing: off the truth by errors drawn from the seed), starts
@@ -441,17 +441,12 @@ std::vector<std::string> report_lines(const MissionResult& r, const MissionSetup
   return l;
 }
 
-// metrics.json: the result for scripts (Monte Carlo reads hard_contacts from it). JSON:
-// a flow map with quoted strings and `null` for a missing number.
+// metrics.json: the result for scripts (Monte Carlo reads hard_contacts, reason and why
+// from it), JSON (json_begin).
 void write_metrics(const MissionResult& r, const MissionSetup& s, const BeliefAndTruth& bt, double speed) {
   YAML::Emitter j;
-  j.SetNullFormat(YAML::LowerNull);
-  j << YAML::DoubleQuoted << YAML::Flow << YAML::BeginMap;
-  auto num = [&](const char* k, double v) {
-    j << YAML::Key << k << YAML::Value;
-    if (std::isfinite(v)) j << v;
-    else j << YAML::_Null();
-  };
+  json_begin(j);
+  auto num = [&](const char* k, double v) { json_number(j, k, v); };
   auto vec = [&](const char* k, const std::optional<Eigen::Vector3d>& v) {
     j << YAML::Key << k << YAML::Value;
     if (!v) {
@@ -462,9 +457,11 @@ void write_metrics(const MissionResult& r, const MissionSetup& s, const BeliefAn
     for (int i = 0; i < 3; ++i) std::isfinite((*v)[i]) ? (j << (*v)[i]) : (j << YAML::_Null());
     j << YAML::EndSeq;
   };
-  j << YAML::Key << "result" << YAML::Value << r.result << YAML::Key << "why" << YAML::Value << r.why;
-  j << YAML::Key << "guidance" << YAML::Value << r.guidance << YAML::Key << "truth" << YAML::Value << r.truth;
-  j << YAML::Key << "reason" << YAML::Value << r.reason;
+  json_string(j, "result", r.result);
+  json_string(j, "why", r.why);
+  json_string(j, "guidance", r.guidance);
+  json_string(j, "truth", r.truth);
+  json_string(j, "reason", r.reason);  // the guidance's own words, whatever they hold
   num("time_s", r.time_s);
   num("final_offset_m", r.final_offset_m);
   num("contact_speed_mps", r.contact_speed_mps);
@@ -479,7 +476,8 @@ void write_metrics(const MissionResult& r, const MissionSetup& s, const BeliefAn
   num("final_estimate_error_m", bt.estimate && bt.estimate_truth ? (*bt.estimate - *bt.estimate_truth).norm() : NAN);
   num("final_nav_error_m", bt.nav_error ? bt.nav_error->norm() : NAN);
   num("wall_s", r.wall_s);
-  j << YAML::Key << "scenario" << YAML::Value << s.scenario << YAML::Key << "seed" << YAML::Value << s.sc.seed;
+  json_string(j, "scenario", s.scenario);
+  j << YAML::Key << "seed" << YAML::Value << s.sc.seed;
   j << YAML::Key << "speed" << YAML::Value << speed << YAML::EndMap;
   std::ofstream(s.report + "/metrics.json") << j.c_str() << "\n";
 }
@@ -585,8 +583,11 @@ int cmd_mission(Args a) {
   if (!a.rest().empty()) a.rest().erase(a.rest().begin());
   if (what == "run") return mission_run(a);
   if (what == "montecarlo") return mission_montecarlo(a);
+  if (what == "merge") return mission_merge(a);
   throw Error("usage: dockline mission run --scenario FILE [--seed N] [--speed X] [--report DIR] [--dry-run]\n"
-              "       dockline mission montecarlo --scenario FILE --runs N --seed S [--jobs J]");
+              "       dockline mission montecarlo --scenario FILE --runs N --seed S [--jobs J] [--shard K/N]\n"
+              "                                   [--report DIR] [--rerun SEED] [--dry-run]\n"
+              "       dockline mission merge DIR... [--report OUT]");
 }
 
 int cmd_guidance(Args a) {

@@ -41,8 +41,13 @@ simulation
 mission (SIL)
   mission run --scenario F [--seed N] [--speed X] [--report DIR] [--dry-run]
                                      launch the simulated system, dock once, report (last line key=value)
-  mission montecarlo --scenario F --runs N --seed S [--jobs J]
-                                     randomised missions, docking statistics (last line key=value)
+  mission montecarlo --scenario F --runs N --seed S [--jobs J] [--speed X] [--report DIR]
+                    [--shard K/N] [--rerun SEED] [--dry-run]
+                                     randomised missions around the scenario, docking statistics
+                                     (last line key=value); runs.tsv, campaign.json, campaign.png;
+                                     --shard: runs k with k % N == K; --rerun: the run of that seed
+  mission merge DIR... [--report OUT]
+                                     join shards' reports into the campaign's (last line key=value)
   guidance graph -o FILE.png|.dot    the docking state machine (active state highlighted when running)
 
 recording

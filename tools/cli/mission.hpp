@@ -1,7 +1,7 @@
 #pragma once
-// What `mission run` (cmd_mission.cpp) and its campaigns, `mission montecarlo`
-// (cmd_montecarlo.cpp), share: the result line, the derived scenario, the child
-// processes and the interrupt flag.
+// What `mission run` (cmd_mission.cpp) and the campaigns, `mission montecarlo` and
+// `mission merge` (cmd_montecarlo.cpp), share: the result line, the derived scenario, the
+// child processes, the interrupt flag and metrics.json's way of writing JSON.
 #include <sys/types.h>
 
 #include <atomic>
@@ -43,6 +43,29 @@ pid_t spawn_logged(const std::vector<std::string>& argv, const std::string& log)
 // Set by the SIGINT handlers of `mission run` and `mission montecarlo`.
 extern std::atomic<bool> g_interrupted;
 
+// JSON through yaml-cpp's emitter (metrics.json, campaign.json): flow maps and sequences,
+// every string double-quoted (keys too), `null` for a number that is not finite.
+// json_begin opens the top map; close it with YAML::EndMap.
+inline void json_begin(YAML::Emitter& j) {
+  j.SetNullFormat(YAML::LowerNull);
+  j.SetStringFormat(YAML::DoubleQuoted);
+  j.SetMapFormat(YAML::Flow);
+  j.SetSeqFormat(YAML::Flow);
+  j << YAML::BeginMap;
+}
+inline void json_number(YAML::Emitter& j, const std::string& key, double v) {
+  j << YAML::Key << key << YAML::Value;
+  if (std::isfinite(v)) j << v;
+  else j << YAML::_Null();
+}
+// Control characters become spaces: yaml-cpp writes them as \xNN, which JSON lacks.
+inline void json_string(YAML::Emitter& j, const std::string& key, std::string v) {
+  for (char& c : v)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
+  j << YAML::Key << key << YAML::Value << v;
+}
+
 int mission_montecarlo(Args& a);  // cmd_montecarlo.cpp
+int mission_merge(Args& a);       // cmd_montecarlo.cpp
 
 }  // namespace dockline::cli
