@@ -31,6 +31,7 @@ using CameraInfo = topics::m::CameraInfo;
 namespace {
 
 constexpr double kTriggerTimeout = 1.0;  // [s] wall time for a triggered frame before triggering again
+constexpr double kConnectHold = 30.0;    // [s] wall: lockstep waits this long for the camera at the start
 constexpr double kPopTimeout = 0.1;      // [s] wait per buffer: bounds the reaction to stop and changes
 constexpr double kProbeTimeout = 0.3;    // [s] GVCP answer expected within
 constexpr double kLostAfter = 2.0;       // [s] without buffers (free-running) before the camera counts as lost
@@ -209,6 +210,7 @@ class CameraDriver : public Component {
     double backoff = reconnect_min_;
     while (!stopping()) {
       if (!cam_) {
+        release_connect_hold();
         std::string why = connect_once(false);
         if (why.empty()) {
           backoff = reconnect_min_;
@@ -283,6 +285,8 @@ class CameraDriver : public Component {
     {
       std::lock_guard lk(cam_m_);
       cam_ = std::move(cam);
+      connected_once_ = true;
+      if (trig_ && trig_->tries == 0) send_trigger_locked();  // the trigger that waited for us
     }
     const auto& a = cam_->applied();
     counter_.reconnected();
@@ -513,7 +517,14 @@ class CameraDriver : public Component {
   void trigger() {
     std::lock_guard lk(cam_m_);
     const int64_t now = ctx_.clock().now_ns();
-    if (!cam_) return;  // not connected: nothing to trigger (and nothing to wait for)
+    if (!cam_) {
+      // Lockstep: the first frames must not depend on how long the camera takes to
+      // connect, so simulated time waits for it (up to kConnectHold); after a loss it does not.
+      if (lockstep::enabled() && !connected_once_ && !trig_) {
+        trig_ = PendingTrigger{now, 0, steady_s(), lockstep::Hold("camera connection")};
+      }
+      return;
+    }
     if (trig_) {
       ++trigger_misses_;
       ctx_.log().warn("camera {}: no frame for the trigger at {:.3f} s before the next one", s_.address,
@@ -564,6 +575,16 @@ class CameraDriver : public Component {
     ctx_.log().warn("camera {}: no frame for the trigger at {:.3f} s after {} tries", s_.address,
                     static_cast<double>(trig_->t_ns) * 1e-9, trig_->tries);
     trig_.reset();
+  }
+
+  void release_connect_hold() {
+    std::lock_guard lk(cam_m_);
+    if (trig_ && trig_->tries == 0 && steady_s() - trig_->sent_s > kConnectHold) {
+      ctx_.log().warn("camera {}: not connected after {:.0f} s; simulated time goes on without frames", s_.address,
+                      kConnectHold);
+      connected_once_ = true;  // do not hold again
+      trig_.reset();
+    }
   }
 
   void finish_trigger(const std::string& why) {
@@ -621,6 +642,7 @@ class CameraDriver : public Component {
   };
   std::mutex cam_m_;
   std::optional<PendingTrigger> trig_;
+  bool connected_once_ = false;  // (cam_m_)
   std::shared_ptr<Timer> trigger_timer_;
   std::atomic<uint64_t> trigger_misses_{0}, superseded_{0};
 

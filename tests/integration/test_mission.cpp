@@ -5,6 +5,7 @@
 // not a test.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -69,8 +70,9 @@ TEST_CASE("a short SIL mission docks: guidance and the truth agree, gently, with
   CameraLock camera;  // the simulated camera serves on 127.0.0.1
   TempDir dir;
   const std::string report = dir.path() + "/report";
-  Child c({dockline_bin(), "mission", "run", "--scenario", source_dir() + "/tests/data/mission_short.yaml", "--speed",
-           "2", "--report", report, "--timeout", "600"});
+  // Lockstep (the default): as fast as the machine goes, the world waiting for everyone.
+  Child c({dockline_bin(), "mission", "run", "--scenario", source_dir() + "/tests/data/mission_short.yaml", "--report",
+           report, "--timeout", "600"});
   const auto exit_code = c.wait_exit(700);
   INFO(c.output());
   REQUIRE(exit_code == 0);
@@ -110,6 +112,33 @@ TEST_CASE("a short SIL mission docks: guidance and the truth agree, gently, with
   for (const char* s : {"HANDSHAKE -> DESCEND", "TRACK_EM -> MISSION_COMPLETE", "MISSION_COMPLETE -> LATCHED",
                         "latch confirmed"})
     CHECK(text.find(s) != std::string::npos);
+}
+
+TEST_CASE("in lockstep the same seed gives the same mission twice: the same result line and trajectory, bit for bit",
+          "[mission][sil][lockstep]") {
+  CameraLock camera;
+  TempDir dir;
+  // The short mission cut to its first 40 s (the approach, FLS to ArUco): enough to
+  // diverge if anything depended on timing, and short.
+  YAML::Node sc = YAML::LoadFile(source_dir() + "/tests/data/mission_short.yaml");
+  sc["duration"] = 40.0;
+  const std::string scenario = dir.path() + "/cut.yaml";
+  std::ofstream(scenario) << YAML::Dump(sc) << "\n";
+  std::string lines[2], traj[2];
+  for (int i = 0; i < 2; ++i) {
+    const std::string report = dir.path() + "/run" + std::to_string(i);
+    Child c({dockline_bin(), "mission", "run", "--scenario", scenario, "--report", report, "--timeout", "600"});
+    REQUIRE(c.wait_exit(700).has_value());
+    INFO(c.output());
+    lines[i] = last_line_starting(c.output(), "mission result=");
+    REQUIRE_FALSE(lines[i].empty());
+    lines[i] = lines[i].substr(0, lines[i].find(" wall_s="));
+    traj[i] = text_of(report + "/trajectory.tsv");
+  }
+  CHECK(lines[0] == lines[1]);
+  // Every truth sample of the mission (20 Hz, ~800 of them), printed to the last bit.
+  CHECK(std::count(traj[0].begin(), traj[0].end(), '\n') > 700);
+  CHECK(traj[0] == traj[1]);
 }
 
 TEST_CASE("the vehicle is briefed with the operator's belief, drawn from the seed, never the scenario's dock",

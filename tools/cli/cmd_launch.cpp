@@ -13,6 +13,7 @@
 #include "dockline/core/component.hpp"
 #include "dockline/base/error.hpp"
 #include "dockline/core/log.hpp"
+#include "dockline/core/lockstep.hpp"
 #include "dockline/core/runtime.hpp"
 
 namespace dockline::cli {
@@ -32,6 +33,7 @@ sigset_t block_stop_signals() {
 int host_components(const std::string& name, std::optional<int> domain, bool sim_time,
                     const std::vector<ComponentConfig>& comps) {
   sigset_t stop = block_stop_signals();
+  lockstep::detail::require_ready_call();  // before the runtime (and its agent) starts
   RuntimeOptions o;
   o.domain_id = domain;
   o.process_name = name;
@@ -65,6 +67,9 @@ int host_components(const std::string& name, std::optional<int> domain, bool sim
     return 3;
   }
   for (auto& h : hosts) h->start();
+  // Lockstep: this process answers the world's roll call only now, with its components'
+  // subscriptions in place.
+  lockstep::detail::set_ready();
   if (failed.empty()) log->info("{} component(s) running", hosts.size());
   else log->error("{} of {} component(s) running; failed to configure (ERROR): {}", running, hosts.size(), failed);
   int sig = 0;

@@ -164,6 +164,12 @@ class MissionWatch {
   bool command_ok = false;
   double sim_t = 0, latch_t = NAN, final_offset = NAN, dist = NAN;
   double start_stamp = NAN;  // [s] simulated: when the guidance left IDLE (from its status)
+  // [s] simulated: the stamp of the guidance's concluding status (RECOVERED, ABORTED,
+  // FAILED); truth after it is not the mission's (the watcher may see more of it or less).
+  double end_stamp = INFINITY;
+  // Every truth sample up to the end, for trajectory.tsv (the same seed in lockstep gives
+  // the same file, bit for bit).
+  std::vector<std::string> truth_rows;
   // Contacts, from the truth: every one, however short (see on_truth).
   int contacts = 0, hard = 0;
   double max_contact = 0, last_contact = 0, latch_contact = NAN;  // [m/s]
@@ -209,6 +215,9 @@ class MissionWatch {
   void on_status(const m::MissionStatus& s) {
     std::lock_guard lk(mu);
     if (s.state > 0 && state <= 0) start_stamp = static_cast<double>(s.header.stamp_ns) * 1e-9 - s.elapsed;
+    if (s.state < guidance::kStateCount && guidance::is_terminal(static_cast<State>(s.state)) && s.state > 0 &&
+        std::isinf(end_stamp))
+      end_stamp = static_cast<double>(s.header.stamp_ns) * 1e-9;
     state = s.state;
     retries = static_cast<int>(s.retries);
     reason = std::string(get_string(s.message));
@@ -227,9 +236,14 @@ class MissionWatch {
   void on_truth(const m::GroundTruth& g) {
     const double plate_z = 0.115, magnet_z = 0.25;  // vehicle latch plate above its origin, magnet below the centre
     std::lock_guard lk(mu);
+    if (static_cast<double>(g.header.stamp_ns) * 1e-9 > end_stamp) return;
     sim_t = static_cast<double>(g.header.stamp_ns) * 1e-9;
     Eigen::Vector3d v(g.vehicle_position[0], g.vehicle_position[1], g.vehicle_position[2]);
     Eigen::Vector3d d(g.dock_position[0], g.dock_position[1], g.dock_position[2]);
+    char row[320];
+    std::snprintf(row, sizeof row, "%.3f\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\t%d\t%.17g",
+                  sim_t, v.x(), v.y(), v.z(), g.vehicle_rpy[2], d.x(), d.y(), d.z(), g.latched ? 1 : 0, g.contact_speed);
+    truth_rows.push_back(row);
     if (traj.vehicle_truth.empty() || (traj.vehicle_truth.back() - v).norm() > 0.05) {
       traj.vehicle_truth.push_back(v);
       traj.dock_truth.push_back(d);
@@ -415,6 +429,11 @@ void collect_result(MissionWatch& w, const StartCommand& start, const std::strin
   bt.estimate_truth = w.estimate_truth;
   bt.nav_error = w.nav_error;
   bt.latch_t = w.latch_t;
+  {
+    std::ofstream t(report + "/trajectory.tsv");
+    t << "time_s\tnorth_m\teast_m\tdown_m\tyaw_rad\tdock_north_m\tdock_east_m\tdock_down_m\tlatched\tcontact_speed_mps\n";
+    for (auto& row : w.truth_rows) t << row << "\n";
+  }
   try {
     plot_trajectory(w.traj, report + "/trajectory.png");
   } catch (const std::exception& e) {

@@ -9,6 +9,7 @@
 #include <map>
 #include <mutex>
 #include <set>
+#include <thread>
 #include <unordered_set>
 
 #include "dockline/core/executor.hpp"
@@ -43,6 +44,7 @@ struct State {
   std::mutex handled_m;
   std::condition_variable handled_cv;
   int64_t handled_through = -1;
+  std::atomic<bool> wait_ready{false}, ready{false};
 };
 State& st() {
   static State* s = new State;
@@ -78,6 +80,7 @@ class Agent {
  private:
   void on_probe(const m::LockstepProbe& p) {
     if (p.seq <= last_seq_) return;
+    if (p.round == 0 && st().wait_ready && !st().ready) return;  // components not built yet
     last_seq_ = p.seq;
     const int64_t t0 = Clock::steady_ns();
     auto r = make_msg<m::LockstepReport>();
@@ -231,6 +234,9 @@ void note_written(PublisherBase* w) {
   s.written.insert(w);
 }
 
+void set_ready() { st().ready = true; }
+void require_ready_call() { st().wait_ready = true; }
+
 void forget_writer(PublisherBase* w) {
   auto& s = st();
   std::lock_guard lk(s.written_m);
@@ -344,6 +350,10 @@ void Master::roll_call() {
     std::lock_guard lk(I.mu);
     if (I.stop) break;
   }
+  // Every process is up; its readers and writers may not all be matched yet (SEDP).
+  // A sample written before its reader matched would be lost, in one run and not in the
+  // next: give discovery its time before the first step.
+  if (I.o.settle_s > 0) std::this_thread::sleep_for(std::chrono::duration<double>(I.o.settle_s));
   std::lock_guard lk(I.mu);
   I.roll_calling = false;
   for (auto& n : absent) I.missing.insert(n);

@@ -73,6 +73,7 @@ class Master {
     std::vector<std::string> processes;  // process names that must answer (the world's own included)
     double deadline_s = 20;             // wall time a process may take for one round
     double roll_call_s = 120;           // wall time to wait for every process at the start
+    double settle_s = 1.0;              // then wall time for DDS discovery to match every reader and writer
     // Called with a line naming what went wrong (a process missing its deadline, or back).
     std::function<void(const std::string&)> on_problem;
   };
@@ -114,6 +115,10 @@ namespace detail {
 void register_executor(Executor* e);
 void unregister_executor(Executor* e);
 void note_written(PublisherBase* w);
+// The process answers roll calls only once its components exist (the component host
+// calls it); a process that never calls it is ready once its runtime is.
+void set_ready();
+void require_ready_call();
 void forget_writer(PublisherBase* w);
 // Started by Runtime::init when enabled(); stopped by Runtime's destructor.
 void start_agent();
