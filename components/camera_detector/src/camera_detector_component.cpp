@@ -29,8 +29,9 @@ class CameraDetector : public Component {
         .add_double("led_min_area", 20.0, "px^2", "smallest LED blob").range(1, 1e7)
         .add_bool("aruco", true, "detect ArUco markers and the dock's pose")
         .add_bool("aruco3", true, "OpenCV's faster ArUco3 detection mode")
-        .add_bool("aruco_in_roi", false, "with a fresh fusion/roi: look for markers only in it, grown by aruco_roi_margin on each side (else the whole frame)")
-        .add_double("aruco_roi_margin", 0.5, "-", "aruco_in_roi: growth of the window on each side, as a fraction of its size").range(0, 5)
+        .add_bool("aruco_windowed", true, "look for markers where they were in the last frame (their box grown by aruco_margin), else in the fresh fusion/roi grown by aruco_margin; the whole frame without either, and every aruco_full_every-th frame")
+        .add_double("aruco_margin", 1.0, "-", "aruco_windowed: growth of a window on each side, as a fraction of its size").range(0, 5)
+        .add_int("aruco_full_every", 8, "-", "aruco_windowed: every n-th frame is searched whole all the same (0: never)").range(0, 1000)
         .add_int("dictionary", 0, "", "cv::aruco predefined dictionary (0 = DICT_4X4_50)").range(0, 20).read_only()
         .add_doubles("marker_ids", std::vector<double>{0, 1, 2, 3}, "", "ids of the four markers (yaw 0, 90, 180, 270 deg)")
         .read_only()
@@ -141,16 +142,30 @@ class CameraDetector : public Component {
     }
     leds_pub_->publish(std::move(out));
     if (!p.get<bool>("aruco")) return;
-    // Markers where the sonar and fusion put the dock, grown: a whole 9 MP frame costs
-    // ~20 ms of ArUco; without a fresh window the whole frame is searched.
+    // Markers where they were a frame ago, else where the sonar and fusion put the dock;
+    // a whole 9 MP frame costs ~100 ms of ArUco here (`dockline bench perception`).
     std::optional<cv::Rect> marker_window;
-    if (window && p.get<bool>("aruco_in_roi")) {
-      const double g = p.get<double>("aruco_roi_margin");
-      const int mx = static_cast<int>(window->width * g), my = static_cast<int>(window->height * g);
-      marker_window = cv::Rect(window->x - mx, window->y - my, window->width + 2 * mx, window->height + 2 * my) &
-                      cv::Rect(0, 0, grey.cols, grey.rows);
+    const cv::Rect frame_rect(0, 0, grey.cols, grey.rows);
+    const int every = p.get<int>("aruco_full_every");
+    const bool full_turn = every > 0 && frames_++ % every == 0;
+    if (p.get<bool>("aruco_windowed") && !full_turn) {
+      const double g = p.get<double>("aruco_margin");
+      auto grow = [&](const cv::Rect& r) {
+        const int mx = std::max(200, static_cast<int>(r.width * g)), my = std::max(200, static_cast<int>(r.height * g));
+        return cv::Rect(r.x - mx, r.y - my, r.width + 2 * mx, r.height + 2 * my) & frame_rect;
+      };
+      const double since = static_cast<double>(im.header.stamp_ns - last_markers_ns_) * 1e-9;
+      if (last_markers_ && since >= 0 && since <= 0.6) marker_window = grow(*last_markers_);
+      else if (window) marker_window = grow(*window);
     }
     auto found = markers_->detect(grey, marker_window);
+    if (!found.empty()) {
+      cv::Rect box;
+      for (auto& f : found)
+        for (auto& c : f.corners) box |= cv::Rect(static_cast<int>(c.x), static_cast<int>(c.y), 1, 1);
+      last_markers_ = box;
+      last_markers_ns_ = im.header.stamp_ns;
+    }
     auto pose = estimate_dock_pose(found, geom_, cam);
     auto mk = make_msg<m::MarkerDetections>();
     mk->header.stamp_ns = im.header.stamp_ns;
@@ -185,6 +200,10 @@ class CameraDetector : public Component {
   std::mutex m_;
   std::optional<Intrinsics> intr_;
   std::shared_ptr<const m::CameraRoi> roi_;
+  // aruco_windowed: where markers were last seen (image pixels), and when.
+  std::optional<cv::Rect> last_markers_;
+  int64_t last_markers_ns_ = 0;
+  uint64_t frames_ = 0;
   uint64_t dropped_ = 0;   // frames (on_frame runs on one executor thread)
   std::string last_drop_;  // the last reason logged at warn
 };

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <map>
 #include <mutex>
+#include <random>
 #include <set>
 #include <thread>
 #include <unordered_set>
@@ -79,6 +80,8 @@ class Agent {
 
  private:
   void on_probe(const m::LockstepProbe& p) {
+    // A new world (a restart, or a leftover one's last probes) starts its own sequence.
+    if (p.world != world_) world_ = p.world, last_seq_ = 0;
     if (p.seq <= last_seq_) return;
     if (p.round == 0 && st().wait_ready && !st().ready) return;  // components not built yet
     last_seq_ = p.seq;
@@ -86,6 +89,7 @@ class Agent {
     auto r = make_msg<m::LockstepReport>();
     set_string(r->process, Runtime::get().process_name());
     r->pid = Runtime::get().pid();
+    r->world = p.world;
     r->seq = p.seq;
     r->time_ns = p.time_ns;
     r->round = p.round;
@@ -158,7 +162,7 @@ class Agent {
   Executor exec_;
   Publisher<m::LockstepReport> reports_;
   Subscription<m::LockstepProbe> probes_;
-  uint64_t last_seq_ = 0;
+  uint64_t last_seq_ = 0, world_ = 0;
 };
 
 std::mutex g_agent_m;
@@ -270,6 +274,7 @@ struct Master::Impl {
   ~Impl() { exec.stop(); }
 
   void on_report(const m::LockstepReport& r) {
+    if (r.world != world) return;  // another world's process
     std::string name(get_string(r.process));
     std::string back;
     {
@@ -277,7 +282,7 @@ struct Master::Impl {
       if (r.seq == seq) answered[name] = {r.written > 0, r.pid};
       busy[name] += r.busy_s;
       if (missing.erase(name)) back = name;
-      if (o.processes.empty() && roll_calling) seen.insert(name);
+      if (roll_calling) seen.insert(name);  // an answer to any roll-call probe counts
     }
     if (!back.empty()) o.on_problem("lockstep: " + back + " (pid " + std::to_string(r.pid) + ") answers again");
     cv.notify_all();
@@ -292,6 +297,7 @@ struct Master::Impl {
       p->seq = ++seq;
       answered.clear();
     }
+    p->world = world;
     p->time_ns = t;
     p->round = round;
     probes.publish(std::move(p));
@@ -322,6 +328,7 @@ struct Master::Impl {
   mutable std::mutex mu;
   std::condition_variable cv;
   uint64_t seq = 0;
+  const uint64_t world = std::random_device{}() * 0x100000001ULL ^ static_cast<uint64_t>(Clock::steady_ns());
   std::map<std::string, Answer> answered;
   std::map<std::string, double> busy;
   std::set<std::string> missing, seen;
@@ -342,13 +349,19 @@ void Master::roll_call() {
   std::vector<std::string> absent;
   for (;;) {
     bool worked;
-    // Without a list: whoever answers within two seconds takes part.
-    absent = I.probe(0, 0, 0.25, worked);
+    // Without a list: whoever answers within two seconds takes part. With one: each must
+    // have answered some probe of the roll call (a busy machine answers late).
+    I.probe(0, 0, 0.25, worked);
     const double waited = static_cast<double>(Clock::steady_ns() - t0) * 1e-9;
+    {
+      std::lock_guard lk(I.mu);
+      absent.clear();
+      for (auto& n : I.o.processes)
+        if (!I.seen.count(n)) absent.push_back(n);
+      if (I.stop) break;
+    }
     if (I.o.processes.empty() ? waited > 2.0 : absent.empty()) break;
     if (waited > I.o.roll_call_s) break;
-    std::lock_guard lk(I.mu);
-    if (I.stop) break;
   }
   // Every process is up; its readers and writers may not all be matched yet (SEDP).
   // A sample written before its reader matched would be lost, in one run and not in the

@@ -120,9 +120,10 @@ class SimCamera : public Component {
     arv_fake_camera_write_register(cam, ARV_FAKE_CAMERA_REGISTER_WIDTH, static_cast<guint32>(in_.width));
     arv_fake_camera_write_register(cam, ARV_FAKE_CAMERA_REGISTER_HEIGHT, static_cast<guint32>(in_.height));
     arv_fake_camera_set_fill_pattern(cam, &SimCamera::fill, this);
-    // A software trigger is served at the fake camera's next frame slot: make them 1 ms
-    // apart, or a triggered frame waits up to a slot of Aravis's default rate.
-    arv_fake_camera_set_trigger_frequency(cam, 1000.0);
+    // A software trigger is served at the fake camera's next frame slot: 5 ms apart, or a
+    // triggered frame waits up to a slot of Aravis's default rate. (Its thread polls
+    // until the slot: at 1 kHz it spins a whole core.)
+    arv_fake_camera_set_trigger_frequency(cam, 200.0);
     lockstep_ = lockstep::enabled();
     ctx.subscribe(topics::kGroundTruth, [this](const MsgPtr<m::GroundTruth>& g) {
       std::lock_guard lk(pose_m_);
