@@ -169,7 +169,7 @@ class MissionWatch {
   double end_stamp = INFINITY;
   // Every truth sample up to the end, for trajectory.tsv (the same seed in lockstep gives
   // the same file, bit for bit).
-  std::vector<std::string> truth_rows;
+  std::vector<std::pair<double, std::string>> truth_rows;  // stamp, row
   // Contacts, from the truth: every one, however short (see on_truth).
   int contacts = 0, hard = 0;
   double max_contact = 0, last_contact = 0, latch_contact = NAN;  // [m/s]
@@ -243,7 +243,7 @@ class MissionWatch {
     char row[320];
     std::snprintf(row, sizeof row, "%.3f\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\t%.17g\t%d\t%.17g",
                   sim_t, v.x(), v.y(), v.z(), g.vehicle_rpy[2], d.x(), d.y(), d.z(), g.latched ? 1 : 0, g.contact_speed);
-    truth_rows.push_back(row);
+    truth_rows.emplace_back(sim_t, row);
     if (traj.vehicle_truth.empty() || (traj.vehicle_truth.back() - v).norm() > 0.05) {
       traj.vehicle_truth.push_back(v);
       traj.dock_truth.push_back(d);
@@ -333,19 +333,22 @@ class StartCommand {
 // Whether the run is over, with `w` locked: the guidance ended it (aborted, failed,
 // recovered), it stayed latched without being lifted for 60 s, or time ran out. The
 // verdict comes later (collect_result), from the guidance's final state and the truth.
-bool mission_decided(const MissionWatch& w, double duration_s, double& latched_since, MissionResult& r) {
+bool mission_decided(MissionWatch& w, double duration_s, double& latched_since, MissionResult& r) {
   const auto s = static_cast<State>(w.state);
   if (s == State::Aborted || s == State::Failed || s == State::Recovered) {
     r.reason = w.reason;
     return true;
   }
   if (s == State::Latched && std::isnan(latched_since)) latched_since = w.sim_t;
+  // The end is the threshold crossed, not when we noticed (the trajectory stops there).
   if (!std::isnan(latched_since) && w.sim_t - latched_since > 60) {
     r.reason = "latched; not lifted to the platform within 60 s";
+    w.end_stamp = std::min(w.end_stamp, latched_since + 60);
     return true;
   }
   if (w.sim_t >= duration_s - 0.5) {
     r.reason = "scenario duration reached in " + w.state_name;
+    w.end_stamp = std::min(w.end_stamp, duration_s - 0.5);
     return true;
   }
   return false;
@@ -417,7 +420,9 @@ void collect_result(MissionWatch& w, const StartCommand& start, const std::strin
   r.max_contact_speed_mps = w.max_contact;
   r.contact_speed_mps = !std::isnan(w.latch_contact) ? w.latch_contact : w.last_contact;
   r.final_offset_m = w.final_offset;
-  const double end_t = !std::isnan(w.latch_t) ? w.latch_t : w.sim_t;
+  // The latch, else the guidance's conclusion or the threshold that ended the run (not the
+  // latest truth we happened to see).
+  const double end_t = !std::isnan(w.latch_t) ? w.latch_t : std::isfinite(w.end_stamp) ? w.end_stamp : w.sim_t;
   r.time_s = std::isnan(start.start_t()) ? NAN : end_t - start.start_t();
   r.guidance = w.state >= 0 && w.state < guidance::kStateCount ? guidance::state_name(static_cast<State>(w.state))
                                                                 : w.state_name;
@@ -432,7 +437,8 @@ void collect_result(MissionWatch& w, const StartCommand& start, const std::strin
   {
     std::ofstream t(report + "/trajectory.tsv");
     t << "time_s\tnorth_m\teast_m\tdown_m\tyaw_rad\tdock_north_m\tdock_east_m\tdock_down_m\tlatched\tcontact_speed_mps\n";
-    for (auto& row : w.truth_rows) t << row << "\n";
+    for (auto& [stamp, row] : w.truth_rows)
+      if (stamp <= w.end_stamp) t << row << "\n";
   }
   try {
     plot_trajectory(w.traj, report + "/trajectory.png");

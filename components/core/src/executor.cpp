@@ -138,6 +138,19 @@ bool Executor::request_round(int64_t tag, std::function<void(const RoundResult&)
   return true;
 }
 
+bool Executor::round_work_due(int64_t tag) {
+  {
+    std::lock_guard lk(round_m_);
+    for (auto* s : sources_)
+      if (s->lockstep_may_have(tag)) return true;
+  }
+  const int64_t now = clock_.now_ns();
+  std::lock_guard lk(timers_m_);
+  for (auto& t : timers_)
+    if (t->sim_time_ && !t->cancelled() && now >= t->next_ns_) return true;
+  return false;
+}
+
 // One lockstep round: the samples written before it (tag below the round's), by tag, then
 // by subscription (creation order), then by arrival; then the sim-time timers due. The
 // order depends only on what was written, never on when it arrived.

@@ -5,6 +5,7 @@
 #include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
+#include <climits>
 #include <cstring>
 #include <map>
 #include <mutex>
@@ -94,8 +95,32 @@ class Agent {
     r->time_ns = p.time_ns;
     r->round = p.round;
     if (p.round > 0) run_round(p, *r);
+    else r->samples = matched_endpoints();  // roll call: discovery's progress
     r->busy_s = static_cast<double>(Clock::steady_ns() - t0) * 1e-9;
     reports_.publish(std::move(r));
+  }
+
+  // Matched remote endpoints of all this process's readers and writers: the world waits
+  // for the sum over the loop to settle before its first step.
+  static uint64_t matched_endpoints() {
+    uint64_t n = 0;
+    std::vector<dds_entity_t> level{Runtime::get().participant()};
+    for (int depth = 0; depth < 2; ++depth) {
+      std::vector<dds_entity_t> next;
+      for (auto e : level) {
+        dds_entity_t kids[512];
+        const dds_return_t k = dds_get_children(e, kids, 512);
+        for (int i = 0; i < std::min<int>(k, 512); ++i) {
+          dds_publication_matched_status_t pm{};
+          dds_subscription_matched_status_t sm{};
+          if (dds_get_publication_matched_status(kids[i], &pm) == DDS_RETCODE_OK) n += pm.current_count;
+          else if (dds_get_subscription_matched_status(kids[i], &sm) == DDS_RETCODE_OK) n += sm.current_count;
+          else next.push_back(kids[i]);
+        }
+      }
+      level = std::move(next);
+    }
+    return n;
   }
 
   void run_round(const m::LockstepProbe& p, m::LockstepReport& r) {
@@ -115,6 +140,8 @@ class Agent {
       auto w = std::make_shared<Wait>();
       std::vector<Executor*> asked;
       for (auto* e : s.executors) {
+        // Most executors have nothing in most rounds: waking them costs more than asking.
+        if (!e->round_work_due(s.tag.load())) continue;
         {
           std::lock_guard lk(w->m);
           ++w->left;
@@ -283,6 +310,7 @@ struct Master::Impl {
       busy[name] += r.busy_s;
       if (missing.erase(name)) back = name;
       if (roll_calling) seen.insert(name);  // an answer to any roll-call probe counts
+      if (r.round == 0) matched[name] = r.samples;
     }
     if (!back.empty()) o.on_problem("lockstep: " + back + " (pid " + std::to_string(r.pid) + ") answers again");
     cv.notify_all();
@@ -331,6 +359,7 @@ struct Master::Impl {
   const uint64_t world = std::random_device{}() * 0x100000001ULL ^ static_cast<uint64_t>(Clock::steady_ns());
   std::map<std::string, Answer> answered;
   std::map<std::string, double> busy;
+  std::map<std::string, uint64_t> matched;  // roll call: each process's matched endpoints
   std::set<std::string> missing, seen;
   bool roll_calling = false, stop = false;
   Stats stats;
@@ -365,8 +394,30 @@ void Master::roll_call() {
   }
   // Every process is up; its readers and writers may not all be matched yet (SEDP).
   // A sample written before its reader matched would be lost, in one run and not in the
-  // next: give discovery its time before the first step.
-  if (I.o.settle_s > 0) std::this_thread::sleep_for(std::chrono::duration<double>(I.o.settle_s));
+  // next: wait until the loop's matched endpoints have not changed for settle_s (at least
+  // that long; at most 30 s more).
+  {
+    const int64_t s0 = Clock::steady_ns();
+    uint64_t last = UINT64_MAX;
+    int64_t stable_since = Clock::steady_ns();
+    while (I.o.settle_s > 0) {
+      bool worked;
+      I.probe(0, 0, 0.25, worked);
+      uint64_t total = 0;
+      {
+        std::lock_guard lk(I.mu);
+        if (I.stop) break;
+        for (auto& [n, c] : I.matched) total += c;
+      }
+      const int64_t now = Clock::steady_ns();
+      if (total != last) last = total, stable_since = now;
+      if (static_cast<double>(now - stable_since) * 1e-9 >= I.o.settle_s) break;
+      if (static_cast<double>(now - s0) * 1e-9 > I.o.settle_s + 30) {
+        I.o.on_problem("lockstep: DDS discovery still changing after " + fmt_seconds(I.o.settle_s + 30) + "; starting anyway");
+        break;
+      }
+    }
+  }
   std::lock_guard lk(I.mu);
   I.roll_calling = false;
   for (auto& n : absent) I.missing.insert(n);

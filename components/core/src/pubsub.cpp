@@ -207,9 +207,28 @@ void SubscriptionBase::arrived(std::shared_ptr<const void> sample, int64_t tag) 
     counters_->dropped++;
   }
   pending_.push_back({tag, arrivals_++, std::move(sample)});
+  if (tag < min_pending_tag_) min_pending_tag_ = tag;
+}
+
+// The order of the checks matters: a sample is first in the queue or the reader, then
+// (taking_ raised before it leaves them) on its way, then in pending_ (before taking_
+// drops), so it is seen in one of them whenever the executor thread moves it meanwhile.
+bool SubscriptionBase::lockstep_may_have(int64_t tag) const {
+  {
+    std::lock_guard lk(const_cast<std::mutex&>(qm_));
+    if (!queue_.empty()) return true;
+  }
+  if (dds_triggered(readcond_) > 0) return true;
+  if (taking_.load() > 0) return true;
+  return min_pending_tag_.load() < tag;
 }
 
 void SubscriptionBase::take_arrived() {
+  struct Taking {
+    std::atomic<int>& n;
+    explicit Taking(std::atomic<int>& x) : n(x) { ++n; }
+    ~Taking() { --n; }
+  } taking(taking_);
   bool b;
   dds_take_guardcondition(guard_, &b);
   while (true) {
@@ -254,14 +273,17 @@ void SubscriptionBase::lockstep_collect(int64_t tag,
   }
   // Later-tagged samples behind an earlier one (two writers) are rare; keep arrival order
   // among those that qualify.
+  int64_t lowest = INT64_MAX;
   for (auto it = pending_.begin(); it != pending_.end();) {
     if (it->tag < tag) {
       out(it->tag, it->seq, std::move(it->sample));
       it = pending_.erase(it);
     } else {
+      lowest = std::min(lowest, it->tag);
       ++it;
     }
   }
+  min_pending_tag_ = lowest;
 }
 
 }  // namespace dockline

@@ -102,6 +102,9 @@ class Executor {
   // Asks the executor's thread to run a round (samples tagged before `tag`, then due
   // timers); `done` is called from that thread when it has. False when not spinning.
   bool request_round(int64_t tag, std::function<void(const RoundResult&)> done);
+  // Whether a round with this tag has anything to run here (samples, sim timers due by
+  // now); the agent does not wake an executor that has not. False positives are harmless.
+  bool round_work_due(int64_t tag);
 
  private:
   enum class Which { All, Wall, Sim };

@@ -7,6 +7,7 @@
 // other processes are matched, over DDS as well.
 #include <dds/dds.h>
 #include <atomic>
+#include <climits>
 #include <chrono>
 #include <deque>
 #include <functional>
@@ -125,6 +126,9 @@ class SubscriptionBase : public IntraEndpoint, public Waitable {
   // Lockstep (the executor's thread): hands over, in arrival order, the samples tagged
   // before `tag` (handled by the round), keeping the later ones for a later round.
   void lockstep_collect(int64_t tag, const std::function<void(int64_t, uint64_t, std::shared_ptr<const void>)>& out);
+  // Lockstep (any thread): whether a round with this tag could have something to hand
+  // over (samples arrived or held back with an earlier tag). False positives are harmless.
+  bool lockstep_may_have(int64_t tag) const;
   // Runs the callback on one sample, guarded and counted.
   void run_sample(const std::shared_ptr<const void>& sample) { run(sample); }
 
@@ -159,6 +163,8 @@ class SubscriptionBase : public IntraEndpoint, public Waitable {
     std::shared_ptr<const void> sample;
   };
   std::deque<Pending> pending_;  // lockstep: waiting for their round (executor thread only)
+  std::atomic<int64_t> min_pending_tag_{INT64_MAX};  // of pending_, for other threads
+  std::atomic<int> taking_{0};  // take_arrived is moving samples (lockstep_may_have: assume some)
   uint64_t arrivals_ = 0;
   std::shared_ptr<EndpointCounters> counters_;
 };
