@@ -74,8 +74,15 @@ Conditions draw_conditions(const sim::Scenario& sc, uint64_t seed) {
   c.current_dir_deg = r.uniform(0, 360);
   c.hs_m = std::min(4.0, r.uniform(0, std::max(1.0, 1.5 * sc.wave_hs)));
   c.wave_dir_deg = r.uniform(0, 360);
-  c.attenuation = std::clamp(sc.attenuation * r.uniform(0.5, 4.0), 0.01, 5.0);
-  const double deepest = std::min(sc.cable_length, sc.seabed_depth - 0.5);
+  // Turbidity: the scenario's × U(0.5, f), f = 4 for the clear default (0.05–0.40 /m), and
+  // no more than needed to reach 0.40 /m (at least 1.5) for a turbid one: sea.yaml's 0.3 /m
+  // draws 0.15–0.45, not up to 1.2 (where nothing is seen).
+  const double f = std::clamp(0.40 / std::max(sc.attenuation, 1e-3), 1.5, 4.0);
+  c.attenuation = std::clamp(sc.attenuation * r.uniform(0.5, f), 0.01, 5.0);
+  // The dock holds the component no deeper than its max_depth (8 m, bringup/dock.launch.yaml):
+  // 0.5 m short of it at most, or the winch refuses the start.
+  constexpr double kDockMaxDepth = 8.0;
+  const double deepest = std::min({sc.cable_length, sc.seabed_depth - 0.5, kDockMaxDepth - 0.5});
   c.dock_depth_m = std::max(std::min(sc.component_depth * r.uniform(0.8, 2.0), deepest), std::min(1.5, deepest));
   c.start_distance_m = (sc.vehicle_start.head<2>() - sc.dock_ne).norm() * r.uniform(0.6, 1.2);
   c.start_bearing_deg = r.uniform(0, 360);
