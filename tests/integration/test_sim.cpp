@@ -69,6 +69,73 @@ TEST_CASE("the simulator runs faster than real time and feeds the sonar driver",
   CHECK(nav->depth == Approx(3.0).margin(1.5));
 }
 
+TEST_CASE("in lockstep a process that stops answering is named after the deadline, and rejoins when it answers",
+          "[sim][lockstep]") {
+  std::string vns = unique("veh");
+  Child l({dockline_bin(), "launch", source_dir() + "/tests/data/lockstep.launch.yaml", "vehicle_ns:=" + vns},
+          product_plugin_env());
+  Executor e("obs", Runtime::get().clock());
+  std::mutex mx;
+  std::vector<std::string> world_lines;
+  int pings = 0, sonar_pid = 0;
+  int64_t sim_ns = 0;
+  Subscription<m::LogRecord> logs(topics::kLog.name, topics::kLog.qos, e, [&](const MsgPtr<m::LogRecord>& r) {
+    std::lock_guard lk(mx);
+    if (std::string(get_string(r->node)) == "/sim/world") world_lines.emplace_back(get_string(r->message));
+  });
+  Subscription<m::Heartbeat> hbs(topics::kHeartbeat.name, topics::kHeartbeatReaderQos, e,
+                                 [&](const MsgPtr<m::Heartbeat>& h) {
+                                   std::lock_guard lk(mx);
+                                   if (std::string(get_string(h->node)) == "/" + vns + "/sonar_driver") sonar_pid = h->pid;
+                                 });
+  Subscription<m::SonarImage> s("/" + vns + "/sonar/image", topics::kSonarImage.qos, e,
+                                [&](const MsgPtr<m::SonarImage>&) {
+                                  std::lock_guard lk(mx);
+                                  ++pings;
+                                });
+  Subscription<m::Clock> c(topics::kClock.name, topics::kClock.qos, e, [&](const MsgPtr<m::Clock>& k) {
+    std::lock_guard lk(mx);
+    sim_ns = k->time_ns;
+  });
+  e.start_thread();
+  auto said = [&](const std::string& text) {
+    std::lock_guard lk(mx);
+    for (auto& w : world_lines)
+      if (w.find(text) != std::string::npos) return true;
+    return false;
+  };
+  // Running in lockstep: pings come, stamped with the steps they were made in.
+  REQUIRE(wait_until([&] { std::lock_guard lk(mx); return pings >= 10 && sonar_pid > 0; }, 60));
+  int pid;
+  {
+    std::lock_guard lk(mx);
+    pid = sonar_pid;
+  }
+  // Hung: the world names it after its 2 s deadline and goes on without it.
+  REQUIRE(::kill(pid, SIGSTOP) == 0);
+  const bool named = wait_until([&] { return said("no answer from sonar"); }, 30);
+  int64_t t0;
+  {
+    std::lock_guard lk(mx);
+    t0 = sim_ns;
+  }
+  const bool goes_on = wait_until([&] { std::lock_guard lk(mx); return sim_ns > t0 + 2'000'000'000; }, 30);
+  ::kill(pid, SIGCONT);
+  CHECK(named);
+  CHECK(goes_on);
+  // Back: it answers again and is waited for again.
+  CHECK(wait_until([&] { return said("sonar (pid " + std::to_string(pid) + ") answers again"); }, 30));
+  int p0;
+  {
+    std::lock_guard lk(mx);
+    p0 = pings;
+  }
+  CHECK(wait_until([&] { std::lock_guard lk(mx); return pings > p0 + 5; }, 30));
+  e.stop();
+  l.signal(SIGINT);
+  CHECK(l.wait_exit(20).has_value());
+}
+
 TEST_CASE("a ping rate the range does not allow is refused at start", "[sim][sonar]") {
   Child c({dockline_bin(), "run", "sonar_driver::SonarDriver", "--params-file", source_dir() + "/config/vehicle.yaml",
            "-p", "backend:=sim", "-p", "sim.scenario:=" + scen("default.yaml"), "-p",
