@@ -25,42 +25,50 @@ int bayer_to_bgr_code(std::string_view enc) {
   return -1;
 }
 
-std::optional<FrameViews> frame_views(const cv::Mat& raw, std::string_view enc) {
+namespace {
+// What both views share: nullopt for a frame the detector does not handle; -1 for mono8
+// (`v.grey` is the frame); else the cvtColor code that debayers it to BGR.
+std::optional<int> debayer_code(const cv::Mat& raw, std::string_view enc, FrameViews& v) {
   if (raw.type() != CV_8UC1) return std::nullopt;
-  FrameViews v;
   if (enc == "mono8") {
     v.grey = raw;
-    return v;
+    return -1;
   }
   const int code = bayer_to_bgr_code(enc);
   if (code < 0) return std::nullopt;
-  cv::cvtColor(raw, v.bgr, code);
+  return code;
+}
+}  // namespace
+
+std::optional<FrameViews> frame_views(const cv::Mat& raw, std::string_view enc) {
+  FrameViews v;
+  const auto code = debayer_code(raw, enc, v);
+  if (!code) return std::nullopt;
+  if (*code < 0) return v;
+  cv::cvtColor(raw, v.bgr, *code);
   cv::cvtColor(v.bgr, v.grey, cv::COLOR_BGR2GRAY);
   return v;
 }
 
 std::optional<FrameViews> frame_views(const cv::Mat& raw, std::string_view enc, const cv::Rect& colour) {
-  if (raw.type() != CV_8UC1) return std::nullopt;
   FrameViews v;
-  if (enc == "mono8") {
-    v.grey = raw;
-    return v;
-  }
-  const int code = bayer_to_bgr_code(enc);
-  if (code < 0) return std::nullopt;
+  const auto code = debayer_code(raw, enc, v);
+  if (!code) return std::nullopt;
+  if (*code < 0) return v;
   // cv::COLOR_Bayer??2BGR + 40 is the same mosaic's ??2GRAY (OpenCV's code table).
   static_assert(cv::COLOR_BayerBG2GRAY - cv::COLOR_BayerBG2BGR == cv::COLOR_BayerRG2GRAY - cv::COLOR_BayerRG2BGR);
-  cv::cvtColor(raw, v.grey, code - cv::COLOR_BayerBG2BGR + cv::COLOR_BayerBG2GRAY);
+  cv::cvtColor(raw, v.grey, *code - cv::COLOR_BayerBG2BGR + cv::COLOR_BayerBG2GRAY);
+  if (colour.area() == 0) return v;  // no colour wanted: no BGR view
   // An even origin keeps the mosaic's phase; 4 px of margin keep the debayering's
   // neighbourhood inside the window the same as in a whole-frame debayer.
   const cv::Rect full(0, 0, raw.cols, raw.rows);
-  int x0 = std::max(0, (colour.x - 4) & ~1), y0 = std::max(0, (colour.y - 4) & ~1);
+  const int x0 = std::max(0, (colour.x - 4) & ~1), y0 = std::max(0, (colour.y - 4) & ~1);
   const int x1 = std::min(raw.cols, colour.x + colour.width + 4), y1 = std::min(raw.rows, colour.y + colour.height + 4);
   const cv::Rect r = cv::Rect(x0, y0, std::max(0, x1 - x0), std::max(0, y1 - y0)) & full;
   v.bgr.create(raw.rows, raw.cols, CV_8UC3);
   if (r.width >= 2 && r.height >= 2) {
     cv::Mat part;
-    cv::cvtColor(raw(r), part, code);
+    cv::cvtColor(raw(r), part, *code);
     part.copyTo(v.bgr(r));
   }
   return v;

@@ -12,7 +12,6 @@
 #include <random>
 #include <set>
 #include <thread>
-#include <unordered_set>
 
 #include "dockline/core/executor.hpp"
 #include "dockline/core/log.hpp"
@@ -36,8 +35,6 @@ std::string fmt_seconds(double s) {
 struct State {
   std::mutex reg_m;
   std::vector<Executor*> executors;
-  std::mutex written_m;
-  std::unordered_set<PublisherBase*> written;
   std::atomic<uint64_t> written_count{0};
   std::atomic<int64_t> tag{-1};
   std::mutex hold_m;
@@ -53,18 +50,6 @@ State& st() {
   return *s;
 }
 
-// What a process wrote in a round is on its way before the process answers: dds_write
-// sends at once (no write batching), over loopback in order, to each peer's one unicast
-// data socket, whose receive thread delivers in arrival order. So a sample written in
-// round r is in its readers' caches before the world's probe for round r+1 (which it sends
-// only after this answer) is. Waiting for acknowledgements instead (dds_wait_for_acks)
-// costs a writer heartbeat per round (~30 ms here) and is not needed on loopback; a
-// retransmission after a lost packet would make that sample one round late.
-void wait_written_acked() {
-  auto& s = st();
-  std::lock_guard lk(s.written_m);
-  s.written.clear();
-}
 
 // One per process in lockstep: answers the world's probes.
 class Agent {
@@ -179,7 +164,13 @@ class Agent {
       std::unique_lock lk(s.hold_m);
       s.hold_cv.wait(lk, [&] { return s.holds == 0; });
     }
-    wait_written_acked();
+    // What a process wrote in a round is on its way before the process answers: dds_write
+    // sends at once (no write batching), over loopback in order, to each peer's one unicast
+    // data socket, whose receive thread delivers in arrival order. So a sample written in
+    // round r is in its readers' caches before the world's probe for round r+1 (which it sends
+    // only after this answer) is. Waiting for acknowledgements instead (dds_wait_for_acks)
+    // costs a writer heartbeat per round (~30 ms here) and is not needed on loopback; a
+    // retransmission after a lost packet would make that sample one round late.
     s.tag = -1;
     r.written = s.written_count.load() - written0;
     r.worked = r.samples > 0 || r.timers > 0 || r.written > 0;
@@ -258,21 +249,10 @@ void unregister_executor(Executor* e) {
   std::erase(s.executors, e);
 }
 
-void note_written(PublisherBase* w) {
-  auto& s = st();
-  s.written_count++;
-  std::lock_guard lk(s.written_m);
-  s.written.insert(w);
-}
+void note_written() { st().written_count++; }
 
 void set_ready() { st().ready = true; }
 void require_ready_call() { st().wait_ready = true; }
-
-void forget_writer(PublisherBase* w) {
-  auto& s = st();
-  std::lock_guard lk(s.written_m);
-  s.written.erase(w);
-}
 
 void start_agent() {
   std::lock_guard lk(g_agent_m);
@@ -431,10 +411,7 @@ void Master::roll_call() {
 
 void Master::begin_writes(int64_t t_ns) { st().tag = t_ns; }
 
-void Master::end_writes() {
-  wait_written_acked();
-  st().tag = -1;
-}
+void Master::end_writes() { st().tag = -1; }  // sent already: see Agent::run_round
 
 int Master::run_step(int64_t t_ns) {
   auto& I = *impl_;

@@ -89,7 +89,6 @@ PublisherBase::PublisherBase(const std::string& ros_name, const dds_topic_descri
 }
 
 PublisherBase::~PublisherBase() {
-  lockstep::detail::forget_writer(this);
   if (writer_ > 0) dds_delete(writer_);
 }
 
@@ -107,7 +106,7 @@ bool PublisherBase::publish_raw(const std::shared_ptr<const void>& sample) {
   counters_->count++;
   // In a lockstep round the sample's source timestamp is its tag (the round it was written in).
   const int64_t tag = lockstep::write_tag();
-  if (tag >= 0) lockstep::detail::note_written(this);
+  if (tag >= 0) lockstep::detail::note_written();
   intra_->deliver(sample, is_reliable(qos_.profile), is_transient_local(qos_.profile), tag);
   // Volatile samples with no remote reader have nobody to go to over DDS: skip the
   // serialisation. Transient-local ones are kept by the writer for late joiners.

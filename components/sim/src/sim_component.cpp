@@ -295,7 +295,7 @@ class WorldComponent : public Component {
     const auto st = master_->stats();
     const double wall = static_cast<double>(last_report_ns_ - wall0) * 1e-9;
     std::string busy;
-    for (auto& [n, b] : st.busy_s) busy += " " + n + "=" + std::to_string(static_cast<int>(b * 1000 / std::max(wall, 1e-3) * 0.1 + 0.5)) + "%";
+    for (auto& [n, b] : st.busy_s) busy += " " + n + "=" + std::to_string(std::lround(100 * b / std::max(wall, 1e-3))) + "%";
     ctx_.log().info("lockstep: {:.1f} s simulated in {:.1f} s ({:.2f}x), {} steps, {} rounds, waiting {:.1f} s; busy{}",
                     static_cast<double>(sim_ns) * 1e-9, wall, static_cast<double>(sim_ns) * 1e-9 / std::max(wall, 1e-3),
                     st.steps, st.rounds, st.wait_s, busy);

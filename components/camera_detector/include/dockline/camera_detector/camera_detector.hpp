@@ -39,7 +39,8 @@ int bayer_to_bgr_code(std::string_view encoding);
 std::optional<FrameViews> frame_views(const cv::Mat& raw, std::string_view encoding);
 // The same with the colour only where it is searched: `bgr` is full size but debayered
 // only inside `colour` (aligned to the mosaic's 2x2 cells, with a margin); `grey` is the
-// whole frame, straight from the mosaic. A tenth of the work for a small window.
+// whole frame, straight from the mosaic (an empty `colour`: no BGR view at all). A tenth
+// of the work for a small window.
 std::optional<FrameViews> frame_views(const cv::Mat& raw, std::string_view encoding, const cv::Rect& colour);
 
 struct LedParams {

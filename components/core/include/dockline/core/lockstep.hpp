@@ -26,7 +26,6 @@
 namespace dockline {
 
 class Executor;
-class PublisherBase;
 
 namespace lockstep {
 
@@ -84,8 +83,8 @@ class Master {
 
   // Waits until every process has answered (or roll_call_s passed: the missing ones are named).
   void roll_call();
-  // The world's samples of the step at t_ns: begin before writing them, end after (waits
-  // until they are acknowledged).
+  // The world's samples of the step at t_ns: begin before writing them (they are tagged
+  // with the step), end after.
   void begin_writes(int64_t t_ns);
   void end_writes();
   // Runs the rounds of the step at t_ns until one passes in which no process wrote a
@@ -111,15 +110,14 @@ class Master {
 };
 
 namespace detail {
-// Called by the runtime: executors that take part, writers that wrote tagged samples.
+// Called by the runtime: executors that take part, and each tagged sample written.
 void register_executor(Executor* e);
 void unregister_executor(Executor* e);
-void note_written(PublisherBase* w);
+void note_written();
 // The process answers roll calls only once its components exist (the component host
 // calls it); a process that never calls it is ready once its runtime is.
 void set_ready();
 void require_ready_call();
-void forget_writer(PublisherBase* w);
 // Started by Runtime::init when enabled(); stopped by Runtime's destructor.
 void start_agent();
 void stop_agent();
