@@ -15,6 +15,7 @@ launch:
   - arg: {name: lockstep, default: "true", choices: ["true", "false"], description: "lockstep simulated time (components/core/include/dockline/core/lockstep.hpp): each step waits for every process; false: open-loop pacing at speed"}
   - arg: {name: camera_rate, default: "4.0", description: "camera frames per simulated second: rendered, and triggered with camera_trigger:=On"}
   - arg: {name: camera_trigger, default: "On", choices: ["On", "Off"], description: "On: the driver triggers each frame at camera_rate of simulated time (lockstep needs it); Off: free-running at camera_fps"}
+  - arg: {name: sonar_backend, default: sim, choices: [sim, oculus], description: "sim: pings rendered in the sonar driver's process; oculus: the driver's Oculus backend over TCP to the world's Oculus server (sim::OculusServer on 127.0.0.1)"}
   - arg: {name: vehicle_ns, default: vehicle}
   - arg: {name: dock_ns, default: dock}
   - arg: {name: dock_depth, description: "the operator's believed depth of the docking component [m] (vehicle)"}
@@ -32,6 +33,9 @@ launch:
         vehicle_ns: $(var vehicle_ns)
         dock_ns: $(var dock_ns)
         camera_render_rate: $(var camera_rate)
+        # The world's Oculus sonar listens on loopback whichever backend the vehicle uses
+        # (as its GigE camera does); idle until a driver connects.
+        oculus_listen: "127.0.0.1"
         # Every process of this launch answers each lockstep round (container names).
         lockstep_processes: "[sim, sim_camera, sonar, camera, navigation, dock]"
   - include:
@@ -46,7 +50,8 @@ launch:
         # Loopback carries 64 KiB datagrams: 16 KiB packets cut a frame's ~6500 packets of
         # 1400 B (Aravis's fake camera negotiates no larger) to ~560.
         camera_packet_size: "16384"
-        sonar_backend: sim
+        sonar_backend: $(var sonar_backend)
+        sonar: "127.0.0.1"
         scenario: $(var scenario)
         dock_depth: $(var dock_depth)
         last_known_dock: $(var last_known_dock)

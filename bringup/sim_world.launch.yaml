@@ -13,6 +13,7 @@ launch:
   # sensor on the platform: with pressure only, the default mission's latch contact was
   # 0.165 m/s (hard, > 0.15), with it 0.028 m/s (README "Performance").
   - arg: {name: lockstep_processes, default: "[]", description: "lockstep ($DOCKLINE_LOCKSTEP=1): the processes that answer each round ([]: whoever answers the roll call)"}
+  - arg: {name: oculus_listen, default: "", description: "IPv4 address the world's Oculus sonar (sim::OculusServer) serves on; empty: none"}
   - arg: {name: dock_sensors, default: "pressure+imu", description: "the dock's sensors: pressure | pressure+imu"}
   - env: {name: CYCLONEDDS_URI, value: "file://$(find dockline)/config/dds/loopback.xml"}
   - container:
@@ -37,3 +38,9 @@ launch:
             scenario: $(var scenario)
             calibration_file: $(find dockline)/config/calibration/manta_g917.yaml
             render_rate: $(var camera_render_rate)
+        # An Oculus M-series sonar serving pings of the same world over Blueprint's protocol
+        # (the vehicle's sonar_backend:=oculus reads it), one ping per SimpleFire in lockstep.
+        - type: sim::OculusServer
+          name: oculus
+          params_file: $(find dockline)/config/vehicle.yaml
+          params: {scenario: $(var scenario), listen: $(var oculus_listen), status_port: 52102}

@@ -19,6 +19,8 @@ launch:
   - arg: {name: vehicle_config, default: "$(find dockline)/config/vehicle.yaml", description: "the vehicle's sensor mounts"}
   - arg: {name: scenario, default: "$(find dockline)/config/scenarios/default.yaml", description: "sim sonar backend only"}
   - arg: {name: sonar_range, default: "60.0"}
+  - arg: {name: sonar, default: "", description: "oculus sonar backend: the sonar's IPv4 address"}
+  - arg: {name: sonar_mode, default: low, choices: [low, high], description: "oculus sonar backend: frequency mode (60 m needs low)"}
   # The operator's briefing: where the dock is believed to be. No defaults, so that no
   # launch quietly starts from a guess (or, in SIL, from the default scenario's truth).
   - arg: {name: dock_depth, description: "believed depth of the docking component [m] (fusion's FLS-only fixes)"}
@@ -34,7 +36,8 @@ launch:
         - type: sonar_driver::SonarDriver
           name: sonar_driver
           params_file: $(var vehicle_config)
-          params: {backend: $(var sonar_backend), sim.scenario: $(var scenario), range: $(var sonar_range), ping_rate: 10.0}
+          params: {backend: $(var sonar_backend), sim.scenario: $(var scenario), range: $(var sonar_range), ping_rate: 10.0,
+                   oculus.address: $(var sonar), oculus.mode: $(var sonar_mode)}
         - {type: sonar_detector::SonarDetector, name: sonar_detector, params_file: $(var vehicle_config)}
   - container:
       name: camera

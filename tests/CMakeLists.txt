@@ -41,6 +41,8 @@ dockline_test(unit_camera_detector unit/test_camera_detector.cpp)
 target_link_libraries(unit_camera_detector PRIVATE dockline_camera_detector dockline_sim)
 dockline_test(unit_fusion unit/test_fusion.cpp)
 target_link_libraries(unit_fusion PRIVATE dockline_fusion)
+dockline_test(unit_oculus unit/test_oculus.cpp)
+target_link_libraries(unit_oculus PRIVATE dockline_oculus)
 dockline_test(unit_fls_detector unit/test_fls_detector.cpp)
 target_link_libraries(unit_fls_detector PRIVATE dockline_sonar_detector)
 dockline_test(int_pubsub integration/test_pubsub.cpp)
@@ -54,6 +56,9 @@ dockline_test(int_camera_driver integration/test_camera_driver.cpp LOCK gige_cam
 target_link_libraries(int_camera_driver PRIVATE dockline_camera_driver_lib)
 dockline_test(int_perception_sil integration/test_perception_sil.cpp LOCK gige_camera)
 dockline_test(int_eval integration/test_eval.cpp)
+# The Oculus backend over TCP (each case on its own port of 127.0.0.1).
+dockline_test(int_oculus integration/test_oculus_sonar.cpp)
+target_link_libraries(int_oculus PRIVATE dockline_oculus opencv_imgcodecs opencv_imgproc)
 
 # Newer components: one block each, edited only by that component's author.
 # --- em_locator ---

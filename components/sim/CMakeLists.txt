@@ -19,5 +19,6 @@ target_link_libraries(dockline_sim PUBLIC dockline_base dockline_sonar_backends 
   Eigen3::Eigen ${OpenCV_LIBS})
 target_include_directories(dockline_sim SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
-dockline_add_component(sim SOURCES src/sim_component.cpp src/sonar_sim_backend_component.cpp LIBS dockline_sim)
+dockline_add_component(sim SOURCES src/sim_component.cpp src/sonar_sim_backend_component.cpp src/oculus_server_component.cpp
+  LIBS dockline_sim dockline_oculus)
 dockline_add_component(sim_camera SOURCES src/sim_camera_component.cpp LIBS dockline_sim PkgConfig::ARAVIS)

@@ -141,6 +141,32 @@ TEST_CASE("in lockstep the same seed gives the same mission twice: the same resu
   CHECK(traj[0] == traj[1]);
 }
 
+TEST_CASE("with the sonar on its Oculus backend over TCP the short mission docks, the same seed twice alike",
+          "[mission][sil][lockstep][oculus]") {
+  CameraLock camera;  // the simulated camera and Oculus serve on 127.0.0.1
+  TempDir dir;
+  std::string lines[2], traj[2], logs[2];
+  for (int i = 0; i < 2; ++i) {
+    const std::string report = dir.path() + "/run" + std::to_string(i);
+    Child c({dockline_bin(), "mission", "run", "--scenario", source_dir() + "/tests/data/mission_short.yaml", "--sonar",
+             "oculus", "--report", report, "--timeout", "600"});
+    REQUIRE(c.wait_exit(700).has_value());
+    INFO(c.output());
+    lines[i] = last_line_starting(c.output(), "mission result=");
+    REQUIRE_FALSE(lines[i].empty());
+    lines[i] = lines[i].substr(0, lines[i].find(" wall_s="));
+    traj[i] = text_of(report + "/trajectory.tsv");
+    logs[i] = text_of(report + "/launch.log");
+  }
+  CHECK(values_of(lines[0])["result"] == "docked");
+  CHECK(lines[0] == lines[1]);
+  CHECK(traj[0] == traj[1]);
+  // The pings came over Blueprint's protocol from the world's Oculus server (512 beams x
+  // 500 ranges at 60 m, v2), to the driver's Oculus backend.
+  CHECK_THAT(logs[0], Catch::Contains("backend oculus: range 60.0 m") && Catch::Contains("[/sim/oculus] client connected") &&
+                          Catch::Contains("first ping 1: 512 beams x 500 ranges, 8 bit, 60.00 m, v2"));
+}
+
 TEST_CASE("the vehicle is briefed with the operator's belief, drawn from the seed, never the scenario's dock",
           "[mission]") {
   TempDir dir;

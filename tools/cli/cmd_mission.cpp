@@ -70,6 +70,9 @@ struct MissionOptions {
   double timeout_s = 0;  // wall; 0: from the scenario's duration
   bool quiet = false;
   bool dry_run = false;  // brief and print the launch, start nothing
+  // The sonar backend: sim (rendered in the driver's process) or oculus (the driver's
+  // Oculus backend over TCP to the simulator's Oculus server, sim::OculusServer).
+  std::string sonar = "sim";
 };
 
 }  // namespace
@@ -147,7 +150,7 @@ MissionSetup prepare_mission(const MissionOptions& o) {
                    "autostart:=" + std::string(o.lockstep ? "true" : "false"),
                    "camera_fps:=" + fmt("%.2f", 4.0 * std::max(o.speed, 0.25)),
                    "dock_depth:=" + fmt("%.3f", b.dock_depth), "last_known_dock:=" + lk,
-                   "dock_set_depth:=" + fmt("%.3f", sc.component_depth)};
+                   "dock_set_depth:=" + fmt("%.3f", sc.component_depth), "sonar_backend:=" + o.sonar};
   return s;
 }
 
@@ -608,7 +611,8 @@ int mission_run(Args& a) {
   MissionOptions o;
   o.scenario = a.option("--scenario").value_or("");
   if (o.scenario.empty())
-    throw Error("usage: dockline mission run --scenario FILE [--seed N] [--open-loop] [--speed X] [--report DIR] [--dry-run]");
+    throw Error("usage: dockline mission run --scenario FILE [--seed N] [--open-loop] [--speed X] [--sonar sim|oculus] "
+                "[--report DIR] [--dry-run]");
   if (auto s = a.option("--seed")) o.seed = static_cast<uint64_t>(std::stoull(*s));
   o.lockstep = !a.flag("--open-loop");
   o.speed = a.number("--speed", o.lockstep ? 0.0 : 2.0, 0, 100);
@@ -617,6 +621,8 @@ int mission_run(Args& a) {
   o.timeout_s = a.number("--timeout", 0, 0, 86400);
   o.quiet = a.flag("--quiet");
   o.dry_run = a.flag("--dry-run");
+  o.sonar = a.option("--sonar").value_or("sim");
+  if (o.sonar != "sim" && o.sonar != "oculus") throw Error("--sonar: '" + o.sonar + "' is not a sonar backend of the SIL (sim or oculus)");
   a.no_more_options();
   MissionResult r = run_mission(o);
   if (o.dry_run) return 0;

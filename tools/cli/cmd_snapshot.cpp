@@ -1,4 +1,5 @@
 // snapshot: one sample of a sonar or camera topic as a PNG a person can look at.
+#include <algorithm>
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
@@ -24,11 +25,19 @@ cv::Point2d FanGeometry::at(double range, double azimuth) const {
 
 cv::Mat sonar_fan(const topics::m::SonarImage& s, int width, FanGeometry* geo) {
   const int nb = static_cast<int>(s.n_beams), nr = static_cast<int>(s.n_bins);
-  if (nb < 2 || nr < 2 || s.data._length < static_cast<uint32_t>(nb * nr) || s.beam_azimuths._length != s.n_beams ||
-      s.ranges._length != s.n_bins)
+  const int bytes = s.dtype == dockline_msgs_msg_dds__SonarImage__DTYPE_UINT8    ? 1
+                    : s.dtype == dockline_msgs_msg_dds__SonarImage__DTYPE_UINT16 ? 2
+                    : s.dtype == dockline_msgs_msg_dds__SonarImage__DTYPE_UINT32 ? 4
+                                                                                 : 0;
+  if (bytes == 0) throw Error("sonar image of dtype " + std::to_string(s.dtype) + ": snapshot draws 8, 16 and 32-bit samples");
+  if (nb < 2 || nr < 2 || s.data._length < static_cast<uint32_t>(nb * nr * bytes) ||
+      s.beam_azimuths._length != s.n_beams || s.ranges._length != s.n_bins)
     throw Error("sonar image with inconsistent sizes (beams " + std::to_string(nb) + ", bins " + std::to_string(nr) +
                 ", data " + std::to_string(s.data._length) + " bytes)");
-  cv::Mat polar(nr, nb, CV_8UC1, s.data._buffer);
+  cv::Mat polar;
+  if (bytes == 1) polar = cv::Mat(nr, nb, CV_8UC1, s.data._buffer);
+  else if (bytes == 2) cv::Mat(nr, nb, CV_16UC1, s.data._buffer).convertTo(polar, CV_8U, 1.0 / 256);
+  else cv::Mat(nr, nb, CV_32SC1, s.data._buffer).convertTo(polar, CV_8U, 1.0 / (1 << 24));
   const float* az = s.beam_azimuths._buffer;
   const float* rg = s.ranges._buffer;
   const double rmax = rg[nr - 1], a0 = az[0], a1 = az[nb - 1];
@@ -39,13 +48,20 @@ cv::Mat sonar_fan(const topics::m::SonarImage& s, int width, FanGeometry* geo) {
   const cv::Point2d apex(width / 2.0, height - 30.0);
   if (geo) *geo = {apex, scale};
   cv::Mat mapx(height, width, CV_32FC1), mapy(height, width, CV_32FC1);
-  const double da = (a1 - a0) / (nb - 1), dr = (rg[nr - 1] - rg[0]) / (nr - 1);
+  const double dr = (rg[nr - 1] - rg[0]) / (nr - 1);
+  // The beam (fractional) at an azimuth, from the sonar's own table: a real sonar's beams
+  // are not equally spaced.
+  auto beam_at = [&](double a) {
+    const float* it = std::upper_bound(az, az + nb, static_cast<float>(a));
+    const int i = std::clamp(static_cast<int>(it - az) - 1, 0, nb - 2);
+    return i + (a - az[i]) / std::max(1e-9, static_cast<double>(az[i + 1] - az[i]));
+  };
   for (int y = 0; y < height; ++y)
     for (int x = 0; x < width; ++x) {
       double fx = (x - apex.x) / scale, fy = (apex.y - y) / scale;
       double r = std::hypot(fx, fy), a = std::atan2(fx, fy);
       bool in = r >= rg[0] && r <= rmax && a >= a0 && a <= a1;
-      mapx.at<float>(y, x) = in ? static_cast<float>((a - a0) / da) : -1.f;
+      mapx.at<float>(y, x) = in ? static_cast<float>(beam_at(a)) : -1.f;
       mapy.at<float>(y, x) = in ? static_cast<float>((r - rg[0]) / dr) : -1.f;
     }
   cv::Mat fan;

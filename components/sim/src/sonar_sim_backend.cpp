@@ -27,7 +27,7 @@ void SonarSimBackend::set_poses(const WorldPoses& w) {
   poses_ = w;
 }
 
-bool SonarSimBackend::ping(uint64_t n, SonarPing& out) {
+bool SonarSimBackend::ping(uint64_t n, int64_t, SonarPing& out) {
   WorldPoses w;
   {
     std::lock_guard lk(m_);

@@ -18,7 +18,7 @@ class SonarSimBackend : public sonar_driver::SonarBackend {
   std::string name() const override { return "sim"; }
   bool live() const override { return false; }
   double max_ping_rate() const override { return model_.max_ping_rate(); }
-  bool ping(uint64_t n, sonar_driver::SonarPing& out) override;
+  bool ping(uint64_t n, int64_t t_ns, sonar_driver::SonarPing& out) override;
   void set_poses(const WorldPoses& w);
   const FlsModel& model() const { return model_; }
 

@@ -55,8 +55,14 @@ class SonarDetector : public dockline::Component {
   }
 
   void on_ping(const m::SonarImage& s) {
-    if (s.dtype != dockline_msgs_msg_dds__SonarImage__DTYPE_UINT8 || s.data._length != s.n_beams * s.n_bins ||
-        s.beam_azimuths._length != s.n_beams || s.ranges._length != s.n_bins || s.n_beams < 2 || s.n_bins < 2) {
+    // 8-bit samples are used as they are; 16 and 32-bit ones (a real sonar's wider data)
+    // keep their top 8 bits.
+    const uint32_t bytes = s.dtype == dockline_msgs_msg_dds__SonarImage__DTYPE_UINT8    ? 1
+                           : s.dtype == dockline_msgs_msg_dds__SonarImage__DTYPE_UINT16 ? 2
+                           : s.dtype == dockline_msgs_msg_dds__SonarImage__DTYPE_UINT32 ? 4
+                                                                                        : 0;
+    if (bytes == 0 || s.data._length != s.n_beams * s.n_bins * bytes || s.beam_azimuths._length != s.n_beams ||
+        s.ranges._length != s.n_bins || s.n_beams < 2 || s.n_bins < 2) {
       ctx_.count_dropped();
       ctx_.log().warn("ping {} dropped: malformed (beams {}, bins {}, {} bytes, dtype {})", s.ping_number, s.n_beams,
                       s.n_bins, s.data._length, s.dtype);
@@ -65,7 +71,11 @@ class SonarDetector : public dockline::Component {
     std::lock_guard lk(m_);
     Pose pose;
     if (nav_) pose = {nav_->north, nav_->east, nav_->yaw};
-    cv::Mat img(static_cast<int>(s.n_bins), static_cast<int>(s.n_beams), CV_8UC1, s.data._buffer);
+    cv::Mat img;
+    const int rows = static_cast<int>(s.n_bins), cols = static_cast<int>(s.n_beams);
+    if (bytes == 1) img = cv::Mat(rows, cols, CV_8UC1, s.data._buffer);
+    else if (bytes == 2) cv::Mat(rows, cols, CV_16UC1, s.data._buffer).convertTo(img, CV_8U, 1.0 / 256);
+    else cv::Mat(rows, cols, CV_32SC1, s.data._buffer).convertTo(img, CV_8U, 1.0 / (1 << 24));
     az_.assign(s.beam_azimuths._buffer, s.beam_azimuths._buffer + s.n_beams);
     rg_.assign(s.ranges._buffer, s.ranges._buffer + s.n_bins);
     det_->process(img, az_, rg_, pose, result_);

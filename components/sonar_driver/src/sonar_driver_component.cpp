@@ -5,6 +5,7 @@
 
 #include "dockline/base/frames.hpp"
 #include "dockline/core/component.hpp"
+#include "dockline/core/lockstep.hpp"
 #include "dockline/sonar_driver/sonar_backend.hpp"
 #include "dockline/topics.hpp"
 
@@ -56,11 +57,19 @@ class SonarDriver : public Component {
       return std::nullopt;
     });
     ctx.on_param_changed([this](const std::string& name) {
-      if (name == "ping_rate") timer_->set_period(static_cast<int64_t>(1e9 / ctx_.params().get<double>("ping_rate")));
+      if (name == "ping_rate") {
+        backend_->set_ping_rate(ctx_.params().get<double>("ping_rate"));
+        timer_->set_period(static_cast<int64_t>(1e9 * period()));
+      }
     });
-    timer_ = ctx.timer(1.0 / p.get<double>("ping_rate"), [this] { tick(); });
-    ctx.log().info("backend {}: {} beams x {} bins, {:.1f}-{:.1f} m, up to {:.1f} Hz", backend_->name(), s_.beams,
-                   s_.bins, s_.min_range, s_.max_range, backend_->max_ping_rate());
+    timer_ = ctx.timer(period(), [this] { tick(); });
+    if (backend_->health().state != SonarHealth::Ok) ctx.defer_activation();
+    if (backend_->live())
+      ctx.log().info("backend {}: range {:.1f} m, up to {:.1f} Hz (beams, bins and bearings are the sonar's)",
+                     backend_->name(), s_.max_range, backend_->max_ping_rate());
+    else
+      ctx.log().info("backend {}: {} beams x {} bins, {:.1f}-{:.1f} m, up to {:.1f} Hz", backend_->name(), s_.beams,
+                     s_.bins, s_.min_range, s_.max_range, backend_->max_ping_rate());
   }
 
  private:
@@ -70,32 +79,63 @@ class SonarDriver : public Component {
                   " Hz: the sound needs 2 x range / sound speed per ping");
   }
 
+  // A live sonar pings by itself: outside lockstep the driver looks for its newest ping
+  // four times per ping period (stamped when it was received); otherwise one tick per ping.
+  double period() const {
+    const double rate = ctx_.params().get<double>("ping_rate");
+    return backend_->live() && !lockstep::enabled() ? 0.25 / rate : 1.0 / rate;
+  }
+
+  void follow_health() {
+    const SonarHealth h = backend_->health();
+    const NodeState want = h.state == SonarHealth::Ok        ? NodeState::Active
+                           : h.state == SonarHealth::Waiting ? NodeState::Configuring
+                                                             : NodeState::Error;
+    if (ctx_.state() != NodeState::Finished && (want != ctx_.state() || h.reason != reason_)) {
+      ctx_.set_state(want, h.reason);
+      reason_ = h.reason;
+    }
+    const uint64_t d = backend_->dropped();
+    if (d > dropped_) ctx_.count_dropped(d - dropped_), dropped_ = d;
+  }
+
   void tick() {
-    if (!backend_->ping(ping_, ping_data_)) return;  // no world yet
+    const int64_t now = ctx_.clock().now_ns();
+    const bool got = backend_->ping(ping_, now, ping_data_);
+    follow_health();
+    if (!got) return;  // no world yet, or no new ping
+    const SonarSettings& s = ping_data_.actual ? *ping_data_.actual : s_;
+    const int depth = ping_data_.image.depth();
+    if (ping_data_.image.channels() != 1 || (depth != CV_8U && depth != CV_16U && depth != CV_32S)) {
+      ctx_.count_dropped();
+      return;
+    }
     auto msg = make_msg<m::SonarImage>();
-    msg->header.stamp_ns = ctx_.clock().now_ns();
+    msg->header.stamp_ns = ping_data_.stamp_ns >= 0 ? ping_data_.stamp_ns : now;
     set_string(msg->header.frame_id, ctx_.params().get<std::string>("frame_id"));
-    msg->ping_number = ping_;
+    msg->ping_number = ping_data_.ping_id.value_or(ping_);
     msg->source = backend_->live() ? dockline_msgs_msg_dds__SonarImage__SOURCE_LIVE
                                    : dockline_msgs_msg_dds__SonarImage__SOURCE_SIM;
     msg->n_beams = static_cast<uint32_t>(ping_data_.image.cols);
     msg->n_bins = static_cast<uint32_t>(ping_data_.image.rows);
     seq_assign(msg->beam_azimuths, std::span<const float>(ping_data_.azimuths));
     seq_assign(msg->ranges, std::span<const float>(ping_data_.ranges));
-    msg->dtype = dockline_msgs_msg_dds__SonarImage__DTYPE_UINT8;
-    const std::size_t n = ping_data_.image.total();
+    msg->dtype = depth == CV_8U    ? dockline_msgs_msg_dds__SonarImage__DTYPE_UINT8
+                 : depth == CV_16U ? dockline_msgs_msg_dds__SonarImage__DTYPE_UINT16
+                                   : dockline_msgs_msg_dds__SonarImage__DTYPE_UINT32;
+    const std::size_t n = ping_data_.image.total() * ping_data_.image.elemSize();
     auto* d = seq_resize(msg->data, n);
     std::memcpy(d, ping_data_.image.data, n);
     msg->horizontal_beamwidth = ping_data_.beam_width;
-    msg->vertical_beamwidth = s_.fov_v;
-    msg->horizontal_fov = s_.fov_h;
-    msg->vertical_fov = s_.fov_v;
+    msg->vertical_beamwidth = s.fov_v;
+    msg->horizontal_fov = s.fov_h;
+    msg->vertical_fov = s.fov_v;
     msg->range_resolution = ping_data_.range_resolution;
-    msg->min_range = s_.min_range;
-    msg->max_range = s_.max_range;
-    msg->frequency = s_.frequency;
-    msg->sound_speed = s_.sound_speed;
-    msg->gain = s_.gain_db;
+    msg->min_range = s.min_range;
+    msg->max_range = s.max_range;
+    msg->frequency = s.frequency;
+    msg->sound_speed = s.sound_speed;
+    msg->gain = s.gain_db;
     msg->ping_rate = ctx_.params().get<double>("ping_rate");
     pub_->publish(std::move(msg));
     ++ping_;
@@ -108,6 +148,8 @@ class SonarDriver : public Component {
   std::shared_ptr<Timer> timer_;
   SonarPing ping_data_;
   uint64_t ping_ = 0;
+  std::string reason_;
+  uint64_t dropped_ = 0;
 };
 
 }  // namespace dockline::sonar_driver

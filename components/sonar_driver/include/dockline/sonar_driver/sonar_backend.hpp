@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,11 +25,24 @@ struct SonarSettings {
 };
 
 struct SonarPing {
-  cv::Mat image;                     // CV_8UC1, rows = bins, cols = beams (data[bin*beams + beam])
-  std::vector<float> azimuths;       // [rad] per beam
+  // rows = bins, cols = beams (data[bin*beams + beam]); CV_8UC1, CV_16UC1 or CV_32SC1
+  // (unsigned 32-bit samples), published as SonarImage DTYPE_UINT8/16/32.
+  cv::Mat image;
+  std::vector<float> azimuths;       // [rad] per beam (a real sonar's own table: not equally spaced)
   std::vector<float> ranges;         // [m] per bin
   double range_resolution = 0;       // [m]
   double beam_width = 0;             // [rad]
+  // What a real sonar reports of itself; unset: the driver's settings and clock.
+  int64_t stamp_ns = -1;             // [ns] component clock when the ping was received
+  std::optional<uint64_t> ping_id;   // the sonar's own ping counter
+  std::optional<SonarSettings> actual;  // range, gain, frequency, sound speed it pinged with
+};
+
+// How a backend is doing; the driver's state follows it (Waiting: CONFIGURING before the
+// first ping, Failed: ERROR with the reason).
+struct SonarHealth {
+  enum State { Ok, Waiting, Failed } state = Ok;
+  std::string reason;
 };
 
 class SonarBackend {
@@ -39,8 +53,16 @@ class SonarBackend {
   virtual bool live() const = 0;
   // Highest ping rate the settings allow (two-way travel time to max range) [Hz].
   virtual double max_ping_rate() const = 0;
-  // Produces ping `n`; false when no ping is available now (not ready, no data).
-  virtual bool ping(uint64_t n, SonarPing& out) = 0;
+  // Produces ping `n` for the component clock's time t_ns; false when no ping is
+  // available now (not ready, no data). A live backend returns the newest ping received
+  // since the last call; in lockstep it may block (wall time) until the sonar has
+  // answered for t_ns.
+  virtual bool ping(uint64_t n, int64_t t_ns, SonarPing& out) = 0;
+  virtual SonarHealth health() const { return {}; }
+  // Pings dropped by the backend (malformed, or superseded before the driver took them).
+  virtual uint64_t dropped() const { return 0; }
+  // A ping rate change at run time (already checked against max_ping_rate).
+  virtual void set_ping_rate(double /*hz*/) {}
 };
 
 }  // namespace dockline::sonar_driver
