@@ -22,6 +22,7 @@ launch:
   - arg: {name: last_known_dock, description: "the operator's believed [north, east, depth] of the dock [m] (vehicle)"}
   - arg: {name: dock_set_depth, default: "2.5", description: "depth set-point of the docking component [m] (dock)"}
   - arg: {name: use_roi, default: "true"}
+  - arg: {name: camera_hardware_roi, default: "true", choices: ["true", "false"], description: "the camera driver moves the camera's own window to fusion's ROI and the markers (only the window crosses the wire); false: full frames, the ROI applied in software only"}
   - arg: {name: autostart, default: "false"}
   - env: {name: CYCLONEDDS_URI, value: "file://$(find dockline)/config/dds/loopback.xml"}
   - env: {name: DOCKLINE_LOCKSTEP, value: $(var lockstep)}
@@ -50,6 +51,7 @@ launch:
         # Loopback carries 64 KiB datagrams: 16 KiB packets cut a frame's ~6500 packets of
         # 1400 B (Aravis's fake camera negotiates no larger) to ~560.
         camera_packet_size: "16384"
+        camera_hardware_roi: $(var camera_hardware_roi)
         sonar_backend: $(var sonar_backend)
         sonar: "127.0.0.1"
         scenario: $(var scenario)

@@ -13,6 +13,7 @@ launch:
   - arg: {name: camera_fps, default: "4.0", description: "camera frame rate (wall clock)"}
   - arg: {name: camera_trigger, default: "Off", choices: ["On", "Off"], description: "On: software triggers at camera_trigger_rate of the component clock (SIL lockstep)"}
   - arg: {name: camera_trigger_rate, default: "0", description: "software triggers per second (camera_trigger:=On)"}
+  - arg: {name: camera_hardware_roi, default: "false", choices: ["true", "false"], description: "move the camera's own window to fusion/roi while it is fresh (camera_driver hardware_roi)"}
   - arg: {name: camera_packet_size, default: "0", description: "GVSP packet size [B] (0: negotiate; the simulated camera on loopback takes 16384)"}
   - arg: {name: calibration, default: "$(find dockline)/config/calibration/manta_g917.yaml"}
   - arg: {name: sonar_backend, default: sim, description: "a registered sonar backend (sim: the simulator's)"}
@@ -50,7 +51,7 @@ launch:
         - type: camera_driver::CameraDriver
           name: camera_driver
           params_file: ../config/camera_driver.yaml
-          params: {camera: $(var camera), frame_rate: $(var camera_fps), calibration_file: $(var calibration), trigger_mode: $(var camera_trigger), trigger_rate: $(var camera_trigger_rate), packet_size: $(var camera_packet_size)}
+          params: {camera: $(var camera), frame_rate: $(var camera_fps), calibration_file: $(var calibration), trigger_mode: $(var camera_trigger), trigger_rate: $(var camera_trigger_rate), packet_size: $(var camera_packet_size), hardware_roi: $(var camera_hardware_roi)}
         - {type: camera_detector::CameraDetector, name: camera_detector, params: {use_roi: $(var use_roi)}}
   - container:
       name: navigation

@@ -6,6 +6,7 @@ add_executable(dockline
   cli/cmd_bench.cpp
   cli/cmd_snapshot.cpp
   cli/bench_sim.cpp
+  cli/bench_camera.cpp
   cli/bench_perception.cpp
   cli/approach.cpp
   cli/eval_perception.cpp

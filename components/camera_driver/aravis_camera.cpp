@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <numeric>
 #include <sstream>
 
 namespace dockline::camera_driver {
@@ -171,6 +172,24 @@ AravisCamera::AravisCamera(const CameraSettings& s) : s_(s) {
     configure();
     read_back();
     create_stream();
+    configured_ = region();
+    auto inc = [&](const char* f) {
+      gint64 i = arv_camera_get_integer_increment(camera_, f, nullptr);
+      return static_cast<int>(std::max<gint64>(1, i));
+    };
+    inc_w_ = inc("Width"), inc_h_ = inc("Height");
+    inc_x_ = arv_camera_is_feature_available(camera_, "OffsetX", nullptr) ? inc("OffsetX") : 0;
+    inc_y_ = arv_camera_is_feature_available(camera_, "OffsetY", nullptr) ? inc("OffsetY") : 0;
+    if (applied_.pixel_format.rfind("Bayer", 0) == 0) {  // whole 2x2 cells, so the mosaic keeps its phase
+      for (int* i : {&inc_w_, &inc_h_}) *i = std::lcm(*i, 2);
+      for (int* i : {&inc_x_, &inc_y_})
+        if (*i) *i = std::lcm(*i, 2);
+    }
+    gint lo = 1, hi = 1;
+    arv_camera_get_width_bounds(camera_, &lo, &hi, nullptr);
+    min_w_ = std::max(1, lo);
+    arv_camera_get_height_bounds(camera_, &lo, &hi, nullptr);
+    min_h_ = std::max(1, lo);
   } catch (...) {
     lost_ = true;  // nothing was started; free without further requests
     if (stream_) g_object_unref(stream_);
@@ -469,6 +488,65 @@ void AravisCamera::create_stream() {
   if (applied_.payload == 0) throw ConfigError("camera " + s_.address + ": PayloadSize is 0");
   // The pool: allocated once, the stream owns the buffers it holds (and frees them).
   for (int i = 0; i < s_.buffers; ++i) arv_stream_push_buffer(stream_, arv_buffer_new_allocate(applied_.payload));
+}
+
+AravisCamera::Region AravisCamera::snap(const Region& want) const {
+  const Region& c = configured_;
+  // A camera without OffsetX/OffsetY keeps the configured edge on that axis.
+  auto axis = [](int lo, int size, int want_lo, int want_size, int inc_off, int inc_size, int min_size, int& out_lo,
+                 int& out_size) {
+    out_lo = lo, out_size = size;
+    if (inc_off == 0) return;  // no offset feature: the configured window on this axis
+    int a = std::clamp(want_lo, lo, lo + size);
+    const int b = std::clamp(want_lo + want_size, lo, lo + size);
+    a = lo + (a - lo) / inc_off * inc_off;                        // down to the offset's step
+    int n = std::max(b - a, min_size);
+    n = std::min(size, (n + inc_size - 1) / inc_size * inc_size);  // up to the size's step
+    if (a + n > lo + size) a = lo + (size - n) / inc_off * inc_off;
+    out_lo = a, out_size = n;
+  };
+  Region r;
+  axis(c.offset_x, c.width, want.offset_x, want.width, inc_x_, inc_w_, min_w_, r.offset_x, r.width);
+  axis(c.offset_y, c.height, want.offset_y, want.height, inc_y_, inc_h_, min_h_, r.offset_y, r.height);
+  return r;
+}
+
+void AravisCamera::set_region(const Region& want) {
+  const Region r = snap(want);
+  if (r == region()) return;
+  GErr e;
+  auto set = [&](const char* f, int v) {
+    e.clear();
+    arv_camera_set_integer(camera_, f, v, e.out());
+    if (e) {
+      if (is_link_error(e.e)) throw ConnectError(where(f) + ": setting " + std::to_string(v) + " failed: " + e.msg());
+      throw ConfigError(where(f) + ": setting " + std::to_string(v) + " failed: " + e.msg());
+    }
+  };
+  if (started_) {
+    arv_camera_stop_acquisition(camera_, e.out());
+    if (e && is_link_error(e.e)) throw ConnectError(where("AcquisitionStop") + ": " + e.msg());
+  }
+  if (inc_x_) set("OffsetX", 0);
+  if (inc_y_) set("OffsetY", 0);
+  set("Width", r.width);
+  set("Height", r.height);
+  if (inc_x_) set("OffsetX", r.offset_x);
+  if (inc_y_) set("OffsetY", r.offset_y);
+  read_back();
+  // Frames of the old region still queued go back to the pool.
+  while (ArvBuffer* b = arv_stream_try_pop_buffer(stream_)) {
+    arv_stream_push_buffer(stream_, b);
+    ++region_drops_;
+  }
+  if (started_) {
+    e.clear();
+    arv_camera_start_acquisition(camera_, e.out());
+    if (e) {
+      if (is_link_error(e.e)) throw ConnectError(where("AcquisitionStart") + ": " + e.msg());
+      throw ConfigError(where("AcquisitionStart") + ": " + e.msg());
+    }
+  }
 }
 
 void AravisCamera::start() {

@@ -112,6 +112,27 @@ class AravisCamera {
   // TriggerSoftware (trigger_mode On, trigger_source Software). Safe from another thread
   // than the one popping frames (Aravis serialises GVCP). Throws ConnectError.
   void software_trigger();
+  // The region in output (binned) pixels.
+  struct Region {
+    int offset_x = 0, offset_y = 0, width = 0, height = 0;
+    bool operator==(const Region&) const = default;
+    bool contains(const Region& o) const {
+      return o.offset_x >= offset_x && o.offset_y >= offset_y && o.offset_x + o.width <= offset_x + width &&
+             o.offset_y + o.height <= offset_y + height;
+    }
+  };
+  // The region configured at start (the largest the driver uses), and the one applied now.
+  const Region& configured_region() const { return configured_; }
+  Region region() const { return {applied_.offset_x, applied_.offset_y, applied_.width, applied_.height}; }
+  // `want` made acceptable to the camera: widened (never cut) to the increments of Width,
+  // Height, OffsetX and OffsetY and kept inside the configured region.
+  Region snap(const Region& want) const;
+  // Moves the camera's own window (GenICam order: acquisition stopped, offsets to 0, Width,
+  // Height, then the offsets; acquisition started again); the pool's buffers, sized for the
+  // configured region, fit every smaller one. Frames still queued from the old region are
+  // dropped (returned, counted). Throws ConfigError (refused) or ConnectError.
+  void set_region(const Region& r);
+  uint64_t region_drops() const { return region_drops_; }
   struct Bounds {
     double exposure_us_min = 0, exposure_us_max = 0, gain_min = 0, gain_max = 0, frame_rate_min = 0, frame_rate_max = 0;
   };
@@ -143,6 +164,10 @@ class AravisCamera {
   std::string exposure_feature_, rate_feature_;  // "" where the camera has none
   struct LostFlag;
   LostFlag* lost_flag_ = nullptr;  // owned by the signal handler (freed with the device)
+  Region configured_;
+  int inc_w_ = 1, inc_h_ = 1, inc_x_ = 1, inc_y_ = 1;  // increments of Width, Height, OffsetX, OffsetY
+  int min_w_ = 1, min_h_ = 1;
+  uint64_t region_drops_ = 0;
   bool started_ = false;
   bool lost_ = false;
   bool abandoned_ = false;

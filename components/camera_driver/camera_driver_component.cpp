@@ -123,6 +123,24 @@ class CameraDriver : public Component {
         .range(0.1, 600)
         .read_only()
         .add_string("frame_id", "camera_optical", "frame_id of images and camera info (x right, y down, z forward)")
+        .read_only()
+        .add_bool("hardware_roi", false,
+                  "move the camera's own window (OffsetX/Y, Width, Height) to fusion/roi while it is fresh, "
+                  "back to the configured region when it goes stale")
+        .read_only()
+        .add_double("hardware_roi_margin", 0.5, "-", "hardware_roi: the ROI grown by this fraction of its size on each side")
+        .range(0, 10)
+        .read_only()
+        .add_int("hardware_roi_min", 512, "px", "hardware_roi: smallest window side (sensor pixels)")
+        .range(16, 65535)
+        .read_only()
+        .add_double("hardware_roi_max_age", 1.0, "s", "hardware_roi: an older ROI (component clock) restores the configured region")
+        .range(0.05, 60)
+        .read_only()
+        .add_double("hardware_roi_min_distance", 6.0, "m",
+                    "hardware_roi: an ROI nearer than this (its z_c) restores the configured region, so the markers' "
+                    "phase sees the whole frame")
+        .range(0, 1000)
         .read_only();
   }
 
@@ -174,6 +192,30 @@ class CameraDriver : public Component {
       ctx.log().info("calibration {} ({}x{}, {})", calib_.file, calib_.width, calib_.height, calib_.distortion_model);
     }
 
+    hw_roi_ = p.get<bool>("hardware_roi");
+    hw_margin_ = p.get<double>("hardware_roi_margin");
+    hw_min_ = p.get<int>("hardware_roi_min");
+    hw_max_age_ns_ = static_cast<int64_t>(p.get<double>("hardware_roi_max_age") * 1e9);
+    hw_min_distance_ = p.get<double>("hardware_roi_min_distance");
+    if (hw_roi_)
+      ctx.subscribe(topics::kCameraRoi, [this](const MsgPtr<topics::m::CameraRoi>& r) {
+        std::lock_guard lk(cam_m_);
+        roi_ = r;
+      });
+    if (hw_roi_)  // the markers the detector found: the window keeps them in view
+      ctx.subscribe(topics::kMarkerDetections, [this](const MsgPtr<topics::m::MarkerDetections>& md) {
+        if (md->markers._length == 0) return;
+        double x0 = 1e18, y0 = 1e18, x1 = -1e18, y1 = -1e18;
+        for (uint32_t i = 0; i < md->markers._length; ++i)
+          for (int k = 0; k < 4; ++k) {
+            x0 = std::min(x0, md->markers._buffer[i].corners[2 * k]), x1 = std::max(x1, md->markers._buffer[i].corners[2 * k]);
+            y0 = std::min(y0, md->markers._buffer[i].corners[2 * k + 1]), y1 = std::max(y1, md->markers._buffer[i].corners[2 * k + 1]);
+          }
+        std::lock_guard lk(cam_m_);
+        markers_box_ = {x0, y0, x1, y1};
+        markers_ns_ = md->header.stamp_ns;
+      });
+
     // ACTIVE means frames flow: set by the acquisition thread.
     ctx.defer_activation();
     // A camera that is there but refuses the configuration stops the start here;
@@ -223,6 +265,10 @@ class CameraDriver : public Component {
       }
       apply_pending();
       if (!cam_) continue;
+      if (hw_roi_ && !cam_->applied().triggered) {
+        std::lock_guard lk(cam_m_);
+        follow_roi_locked();
+      }
       auto f = cam_->next(kPopTimeout);
       const double now = steady_s();
       if (f) {
@@ -366,7 +412,15 @@ class CameraDriver : public Component {
                        f.frame_id, f.pixel_format);
       return;
     }
-    const auto& a = cam_->applied();
+    AppliedSettings a;
+    {
+      std::lock_guard lk(cam_m_);  // the window may move on the executor (hardware_roi)
+      a = cam_->applied();
+    }
+    if (static_cast<int>(f.width) != a.width || static_cast<int>(f.height) != a.height) {
+      ++region_mismatch_;  // a frame of the window before the last move
+      return;
+    }
     const int64_t stamp = triggered_stamp().value_or(stamp_of(f));
     last_complete_ = last_buffer_;
 
@@ -530,8 +584,61 @@ class CameraDriver : public Component {
       ctx_.log().warn("camera {}: no frame for the trigger at {:.3f} s before the next one", s_.address,
                       static_cast<double>(trig_->t_ns) * 1e-9);
     }
+    // The window for this frame is chosen here, on the executor, from the ROI this
+    // executor has handled (in lockstep: the same every run), before the trigger.
+    if (hw_roi_ && !trig_) follow_roi_locked();
     trig_ = PendingTrigger{now, 0, 0, lockstep::Hold("camera frame")};
     send_trigger_locked();
+  }
+
+  // ---- hardware ROI (cam_m_ held) ---------------------------------------------------
+  // A fresh fusion/roi (full-sensor pixels) farther than hardware_roi_min_distance, and the
+  // markers seen within the same age, together grown by hardware_roi_margin and at least
+  // hardware_roi_min wide and high become the camera's window; with neither the
+  // configured region comes back (so markers lost for longer are searched for whole). A window that still holds the ROI and is at most
+  // four times the wanted area is kept (no reconfiguration for every small move).
+  void follow_roi_locked() {
+    if (!cam_) return;
+    const auto& a = cam_->applied();
+    const auto full = cam_->configured_region();
+    const int64_t now = ctx_.clock().now_ns();
+    AravisCamera::Region want = full;
+    AravisCamera::Region need = full;  // what must be seen, in output pixels
+    // What must be in view (full-sensor pixels): the ROI, and the markers seen lately.
+    Box box;
+    auto add = [&box](const Box& b) {
+      box = box.x1 > box.x0 ? Box{std::min(box.x0, b.x0), std::min(box.y0, b.y0), std::max(box.x1, b.x1), std::max(box.y1, b.y1)}
+                            : b;
+    };
+    if (roi_ && roi_->valid && roi_->width > 0 && roi_->height > 0 && now - roi_->header.stamp_ns <= hw_max_age_ns_ &&
+        roi_->z_c >= hw_min_distance_)
+      add({static_cast<double>(roi_->x), static_cast<double>(roi_->y), static_cast<double>(roi_->x + roi_->width),
+           static_cast<double>(roi_->y + roi_->height)});
+    if (markers_ns_ && now - *markers_ns_ <= hw_max_age_ns_) add(markers_box_);
+    if (box.x1 > box.x0 && box.y1 > box.y0) {
+      const double bx = std::max(1, a.binning_x), by = std::max(1, a.binning_y);
+      const double w = box.x1 - box.x0, h = box.y1 - box.y0;
+      const double gw = std::max<double>(hw_min_, w * (1 + 2 * hw_margin_)), gh = std::max<double>(hw_min_, h * (1 + 2 * hw_margin_));
+      const double cx = box.x0 + w / 2, cy = box.y0 + h / 2;
+      want = {static_cast<int>(std::floor((cx - gw / 2) / bx)), static_cast<int>(std::floor((cy - gh / 2) / by)),
+              static_cast<int>(std::ceil(gw / bx)), static_cast<int>(std::ceil(gh / by))};
+      need = {static_cast<int>(std::floor(box.x0 / bx)), static_cast<int>(std::floor(box.y0 / by)),
+              static_cast<int>(std::ceil(w / bx)), static_cast<int>(std::ceil(h / by))};
+    }
+    want = cam_->snap(want);
+    const auto cur = cam_->region();
+    if (want == cur) return;
+    if (!(want == full) && !(cur == full) && cur.contains(cam_->snap(need)) &&
+        static_cast<double>(cur.width) * cur.height <= 4.0 * want.width * want.height)
+      return;
+    try {
+      cam_->set_region(want);
+      ++roi_changes_;
+      ctx_.log().debug("camera {}: window {}x{}+{}+{}", s_.address, want.width, want.height, want.offset_x, want.offset_y);
+    } catch (const std::exception& e) {
+      // Refused or the link failed: the acquisition thread notices a lost camera by itself.
+      if (roi_errors_++ < 5) ctx_.log().warn("camera {}: moving the window failed: {}", s_.address, e.what());
+    }
   }
 
   // cam_m_ held.
@@ -619,9 +726,9 @@ class CameraDriver : public Component {
     summary_t_ = now;
     ctx_.log().info(
         "camera {}: {} frames ({} fps), {} dropped ({} incomplete); stream: {} underruns, packets {} "
-        "missing, {} resend requests, {} resent; {} losses; state {}",
+        "missing, {} resend requests, {} resent; {} losses; {} window moves; state {}",
         s_.address, n, fixed(fps, 2), dropped_.load(), incomplete_.load(), underruns_.load(), missing_.load(),
-        resend_requests_.load(), resent_.load(), losses_.load(), node_state_name(ctx_.state()));
+        resend_requests_.load(), resent_.load(), losses_.load(), roi_changes_.load(), node_state_name(ctx_.state()));
   }
 
   Context& ctx_;
@@ -645,6 +752,19 @@ class CameraDriver : public Component {
   bool connected_once_ = false;  // (cam_m_)
   std::shared_ptr<Timer> trigger_timer_;
   std::atomic<uint64_t> trigger_misses_{0}, superseded_{0};
+  // Hardware ROI (cam_m_).
+  bool hw_roi_ = false;
+  double hw_margin_ = 0.5;
+  int hw_min_ = 512;
+  int64_t hw_max_age_ns_ = 1000000000;
+  double hw_min_distance_ = 6.0;
+  std::shared_ptr<const topics::m::CameraRoi> roi_;
+  struct Box {
+    double x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // full-sensor pixels
+  };
+  Box markers_box_;                       // the last markers' box
+  std::optional<int64_t> markers_ns_;     // its stamp
+  std::atomic<uint64_t> roi_changes_{0}, roi_errors_{0}, region_mismatch_{0};
 
   // Acquisition thread only (and cam_m_ for the timer).
   std::unique_ptr<AravisCamera> cam_;

@@ -6,7 +6,9 @@
 
 #include <signal.h>
 
+#include <atomic>
 #include <filesystem>
+#include <thread>
 #include <map>
 #include <mutex>
 
@@ -260,6 +262,63 @@ distortion_coefficients: !!opencv-matrix
   CHECK(info->roi[0] == 32);
   CHECK(info->roi[2] == 640);
   CHECK(info->binning[0] == 2);
+  drv->signal(SIGINT);
+  CHECK(drv->wait_exit(10) == 0);
+}
+
+TEST_CASE("hardware_roi moves the camera's own window to a fresh fusion/roi, and back to the sensor when it goes stale",
+          "[camera_driver]") {
+  CameraLock lock;
+  FakeCamera cam;
+  const std::string ns = unique("hwroi");
+  Frames frames(ns);
+  Publisher<topics::m::CameraRoi> roi_pub("/" + ns + "/fusion/roi", topics::kCameraRoi.qos);
+  auto drv = run_driver(ns, {"frame_rate:=20.0", "hardware_roi:=true", "hardware_roi_margin:=0.25",
+                             "hardware_roi_min:=64", "hardware_roi_max_age:=0.5"});
+  REQUIRE(wait_until([&] { return frames.count() >= 3; }, 20));
+  CHECK(frames.images().back().width == 2048);  // no ROI yet: the whole sensor
+  // An odd-sized, odd-placed ROI (full-sensor pixels), fresh for 3 s.
+  std::atomic<bool> publishing{true};
+  std::thread pub([&] {
+    while (publishing) {
+      auto r = make_msg<topics::m::CameraRoi>();
+      r->header.stamp_ns = Runtime::get().clock().now_ns();
+      r->valid = true;
+      r->x = 1001, r->y = 501, r->width = 301, r->height = 201;
+      r->z_c = 20;
+      roi_pub.publish(std::move(r));
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  });
+  const bool moved = wait_until([&] { return !frames.images().empty() && frames.images().back().width < 2048; }, 10);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  publishing = false;
+  pub.join();
+  REQUIRE(moved);
+  auto img = frames.images().back();
+  INFO(img.width << "x" << img.height << "+" << img.roi[0] << "+" << img.roi[1]);
+  // The window holds the ROI grown by a quarter of its size on each side, and little more.
+  CHECK(img.roi[0] <= 1001 - 75);
+  CHECK(img.roi[1] <= 501 - 50);
+  CHECK(img.roi[0] + img.roi[2] >= 1302 + 75);
+  CHECK(img.roi[1] + img.roi[3] >= 702 + 50);
+  CHECK(img.roi[2] <= 301 * 1.5 + 8);
+  CHECK(img.roi[3] <= 201 * 1.5 + 8);
+  CHECK(img.width == img.roi[2]);
+  CHECK(img.bytes == std::size_t{img.width} * img.height);  // only the window crossed the wire
+  // Camera info follows the window, frame by frame.
+  REQUIRE(wait_until([&] { return frames.info(img.stamp).has_value(); }, 5));
+  auto info = frames.info(img.stamp);
+  CHECK(info->roi[0] == img.roi[0]);
+  CHECK(info->roi[1] == img.roi[1]);
+  CHECK(info->roi[2] == img.roi[2]);
+  CHECK(info->roi[3] == img.roi[3]);
+  // The ROI goes stale (0.5 s): the whole sensor again.
+  REQUIRE(wait_until([&] { return frames.images().back().width == 2048; }, 10));
+  auto back = frames.images().back();
+  CHECK(back.height == 2048);
+  CHECK(back.roi[0] == 0);
+  CHECK(back.roi[2] == 2048);
   drv->signal(SIGINT);
   CHECK(drv->wait_exit(10) == 0);
 }

@@ -64,5 +64,6 @@ int eval_table3(Args& a);      // eval_table3.cpp
 int bench_sim(Args& a);        // bench_sim.cpp
 int bench_perception(Args& a); // bench_perception.cpp
 int bench_record(Args& a);     // cmd_record.cpp
+int bench_camera(Args& a);     // bench_camera.cpp
 
 }  // namespace dockline::cli

@@ -191,7 +191,8 @@ int cmd_bench(Args a) {
   if (what == "sim") return bench_sim(a);
   if (what == "perception") return bench_perception(a);
   if (what == "record") return bench_record(a);
-  if (what != "transport") throw Error("unknown benchmark '" + what + "' (transport, sim, perception, record)");
+  if (what == "camera") return bench_camera(a);
+  if (what != "transport") throw Error("unknown benchmark '" + what + "' (transport, sim, perception, record, camera)");
   auto size = static_cast<std::size_t>(a.number("--size", 1024, 1, 256e6));
   double rate = a.number("--rate", 100, 0, 1e6);
   double duration = a.number("--duration", 5, 0.1, 3600);

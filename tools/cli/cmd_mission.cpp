@@ -73,6 +73,7 @@ struct MissionOptions {
   // The sonar backend: sim (rendered in the driver's process) or oculus (the driver's
   // Oculus backend over TCP to the simulator's Oculus server, sim::OculusServer).
   std::string sonar = "sim";
+  bool hardware_roi = true;  // the camera driver moves the camera's window to fusion's ROI
 };
 
 }  // namespace
@@ -150,7 +151,8 @@ MissionSetup prepare_mission(const MissionOptions& o) {
                    "autostart:=" + std::string(o.lockstep ? "true" : "false"),
                    "camera_fps:=" + fmt("%.2f", 4.0 * std::max(o.speed, 0.25)),
                    "dock_depth:=" + fmt("%.3f", b.dock_depth), "last_known_dock:=" + lk,
-                   "dock_set_depth:=" + fmt("%.3f", sc.component_depth), "sonar_backend:=" + o.sonar};
+                   "dock_set_depth:=" + fmt("%.3f", sc.component_depth), "sonar_backend:=" + o.sonar,
+                   "camera_hardware_roi:=" + std::string(o.hardware_roi ? "true" : "false")};
   return s;
 }
 
@@ -612,7 +614,7 @@ int mission_run(Args& a) {
   o.scenario = a.option("--scenario").value_or("");
   if (o.scenario.empty())
     throw Error("usage: dockline mission run --scenario FILE [--seed N] [--open-loop] [--speed X] [--sonar sim|oculus] "
-                "[--report DIR] [--dry-run]");
+                "[--full-frames] [--report DIR] [--dry-run]");
   if (auto s = a.option("--seed")) o.seed = static_cast<uint64_t>(std::stoull(*s));
   o.lockstep = !a.flag("--open-loop");
   o.speed = a.number("--speed", o.lockstep ? 0.0 : 2.0, 0, 100);
@@ -622,6 +624,7 @@ int mission_run(Args& a) {
   o.quiet = a.flag("--quiet");
   o.dry_run = a.flag("--dry-run");
   o.sonar = a.option("--sonar").value_or("sim");
+  o.hardware_roi = !a.flag("--full-frames");
   if (o.sonar != "sim" && o.sonar != "oculus") throw Error("--sonar: '" + o.sonar + "' is not a sonar backend of the SIL (sim or oculus)");
   a.no_more_options();
   MissionResult r = run_mission(o);

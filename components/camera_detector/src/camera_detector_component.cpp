@@ -155,14 +155,26 @@ class CameraDetector : public Component {
         return cv::Rect(r.x - mx, r.y - my, r.width + 2 * mx, r.height + 2 * my) & frame_rect;
       };
       const double since = static_cast<double>(im.header.stamp_ns - last_markers_ns_) * 1e-9;
-      if (last_markers_ && since >= 0 && since <= 0.6) marker_window = grow(*last_markers_);
-      else if (window) marker_window = grow(*window);
+      if (last_markers_ && since >= 0 && since <= 0.6) {
+        // The box is kept in full-sensor pixels: the camera's window may have moved since.
+        const Eigen::Vector2d a = win.to_image(last_markers_->x, last_markers_->y);
+        const Eigen::Vector2d b = win.to_image(last_markers_->x + last_markers_->width, last_markers_->y + last_markers_->height);
+        const cv::Rect here(cv::Point(static_cast<int>(std::floor(a.x())), static_cast<int>(std::floor(a.y()))),
+                            cv::Point(static_cast<int>(std::ceil(b.x())), static_cast<int>(std::ceil(b.y()))));
+        marker_window = grow(here);
+        if (marker_window->area() == 0) marker_window.reset();  // outside this frame's window: search it whole
+      } else if (window) {
+        marker_window = grow(*window);
+      }
     }
     auto found = markers_->detect(grey, marker_window);
     if (!found.empty()) {
-      cv::Rect box;
+      cv::Rect box;  // in full-sensor pixels
       for (auto& f : found)
-        for (auto& c : f.corners) box |= cv::Rect(static_cast<int>(c.x), static_cast<int>(c.y), 1, 1);
+        for (auto& c : f.corners) {
+          const Eigen::Vector2d q = win.to_sensor(c.x, c.y);
+          box |= cv::Rect(static_cast<int>(q.x()), static_cast<int>(q.y()), 1, 1);
+        }
       last_markers_ = box;
       last_markers_ns_ = im.header.stamp_ns;
     }
@@ -201,7 +213,7 @@ class CameraDetector : public Component {
   std::optional<Intrinsics> intr_;
   std::shared_ptr<const m::CameraRoi> roi_;
   // aruco_windowed: where markers were last seen (image pixels), and when.
-  std::optional<cv::Rect> last_markers_;
+  std::optional<cv::Rect> last_markers_;  // the markers' box in the last frame that had them, full-sensor pixels
   int64_t last_markers_ns_ = 0;
   uint64_t frames_ = 0;
   uint64_t dropped_ = 0;   // frames (on_frame runs on one executor thread)
