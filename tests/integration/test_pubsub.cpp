@@ -5,6 +5,9 @@
 #include <map>
 #include <mutex>
 #include <set>
+#include <thread>
+#include <atomic>
+#include <chrono>
 
 #include "dockline/core/graph.hpp"
 #include "dockline/core/pubsub.hpp"
@@ -116,6 +119,37 @@ TEST_CASE("a local publisher with no remote reader skips DDS but still delivers 
   REQUIRE(pub.publish(blob(1, 4)));
   e.spin_once(1.0);
   CHECK(got == 1);
+}
+
+TEST_CASE("a stream of samples slower to handle than to arrive never starves the executor's timers",
+          "[pubsub][intra][executor]") {
+  // A component's heartbeat is a timer on its executor: a camera detector that took each
+  // frame longer than the next took to come once never got to it (issue 16).
+  std::string topic = "/" + unique("flood");
+  Executor e("busy", Runtime::get().clock());
+  std::atomic<int> handled{0}, ticks{0};
+  Subscription<Blob> s(topic, {QosProfile::SensorData, 5}, e, [&](const MsgPtr<Blob>&) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    ++handled;
+  });
+  auto t = e.add_timer(0.1, [&] { ++ticks; }, true);
+  Publisher<Blob> pub(topic, {QosProfile::SensorData, 5});
+  std::atomic<bool> stop{false};
+  std::thread flood([&] {
+    for (uint64_t i = 0; !stop; ++i) {
+      pub.publish(blob(i, 16));
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  });
+  e.start_thread();
+  const bool ticking = wait_until([&] { return ticks >= 5 && handled >= 20; }, 30, 0.01);
+  stop = true;
+  flood.join();
+  e.stop();
+  INFO("timer fired " << ticks << " times while " << handled << " samples were handled, "
+                      << s.counters().dropped << " dropped (keep last 5)");
+  CHECK(ticking);
+  CHECK(s.counters().dropped > 0);  // the stream really outran the callback
 }
 
 TEST_CASE("a late latched subscriber gets the last sample, in-process and across processes", "[pubsub][latched]") {

@@ -222,7 +222,7 @@ bool SubscriptionBase::lockstep_may_have(int64_t tag) const {
   return min_pending_tag_.load() < tag;
 }
 
-void SubscriptionBase::take_arrived() {
+void SubscriptionBase::take_arrived(bool all) {
   struct Taking {
     std::atomic<int>& n;
     explicit Taking(std::atomic<int>& x) : n(x) { ++n; }
@@ -230,18 +230,26 @@ void SubscriptionBase::take_arrived() {
   } taking(taking_);
   bool b;
   dds_take_guardcondition(guard_, &b);
-  while (true) {
-    std::pair<std::shared_ptr<const void>, int64_t> s;
+  // Outside a lockstep round only what is here now runs: samples that keep coming while
+  // these run wait for the executor's next pass, so its timers (the component's heartbeat
+  // among them) run in between. Draining until empty starved them under a steady stream
+  // of frames slower to handle than to arrive (issue 16: a busy camera detector's
+  // heartbeat was 50 s old). A round (`all`) takes everything written before it.
+  std::deque<std::pair<std::shared_ptr<const void>, int64_t>> batch;
+  do {
     {
       std::lock_guard lk(qm_);
-      if (queue_.empty()) break;
-      s = std::move(queue_.front());
-      queue_.pop_front();
+      batch.swap(queue_);
     }
-    arrived(std::move(s.first), s.second);
-  }
-  // Samples from other processes: deserialised into a sample we own, then shared.
-  while (true) {
+    for (auto& s : batch) arrived(std::move(s.first), s.second);
+    batch.clear();
+    if (!all) break;
+    std::lock_guard lk(qm_);
+    if (queue_.empty()) break;
+  } while (true);
+  // Samples from other processes: deserialised into a sample we own, then shared (outside
+  // a round at most a history's worth per pass; the read condition stays triggered for the rest).
+  for (std::size_t budget = all ? SIZE_MAX : std::max<std::size_t>(max_queue_, 1); budget > 0; --budget) {
     void* p = dds_alloc(desc_->m_size);
     std::memset(p, 0, desc_->m_size);
     void* buf[1] = {p};
@@ -261,11 +269,11 @@ void SubscriptionBase::take_arrived() {
     counters_->dropped += static_cast<uint64_t>(lost.total_count_change);
 }
 
-void SubscriptionBase::execute() { take_arrived(); }
+void SubscriptionBase::execute() { take_arrived(false); }
 
 void SubscriptionBase::lockstep_collect(int64_t tag,
                                         const std::function<void(int64_t, uint64_t, std::shared_ptr<const void>)>& out) {
-  take_arrived();
+  take_arrived(true);
   while (!pending_.empty() && pending_.front().tag < tag) {
     out(pending_.front().tag, pending_.front().seq, std::move(pending_.front().sample));
     pending_.pop_front();

@@ -143,8 +143,9 @@ class SubscriptionBase : public IntraEndpoint, public Waitable {
  private:
   void run(const std::shared_ptr<const void>& sample);
   // Takes what arrived (intra-process queue, DDS); outside lockstep runs it, in lockstep
-  // keeps the samples written in rounds for lockstep_collect and runs the others.
-  void take_arrived();
+  // keeps the samples written in rounds for lockstep_collect and runs the others. `all`:
+  // until nothing is left (a lockstep round); else only what had arrived (see pubsub.cpp).
+  void take_arrived(bool all);
   void arrived(std::shared_ptr<const void> sample, int64_t tag);
   std::string name_;
   const dds_topic_descriptor_t* desc_;
