@@ -136,7 +136,7 @@ TEST_CASE("the sonar tracks the dock at 9 m (the near field) and the camera's fi
     hold_at(hold, -9.0, 1.0, 2.5);
     std::lock_guard lk(mx);
     return sonar_ranges.size() >= 20 && est && est->fixes_used >= 20 && measured_fixes >= 20;
-  }, 220, 0.1);  // under CI load the fixes come slowly (see the issue 11 note); ctest allows 300 s
+  }, 220, 0.1);  // lockstep: a loaded machine only slows the world down; ctest allows 300 s
   e.stop();
   l.signal(SIGINT);
   // Clean shutdown is tested in int_launch; here it only has to end (Aravis may take ~10 s).
@@ -158,14 +158,12 @@ TEST_CASE("the sonar tracks the dock at 9 m (the near field) and the camera's fi
   INFO("measured depth (mean of " << measured_fixes << " fixes) " << measured_depth << " m, believed " << kBelievedDepth
                                    << " m, truth " << true_depth << " m");
   CHECK(std::abs(measured_depth - true_depth) < 0.5 * std::abs(kBelievedDepth - true_depth));
-  // Fusion's estimate should follow them. With the camera fixes dense (an unloaded
-  // machine) it does; under load they come ~0.1/s and the FLS-only fixes between them
-  // (σ 10 m in depth, but a hundred times as many) hold the median at the believed depth
-  // (2.79 m of 2.8 seen in CI). Reported, not failed, until fusion stops letting assumed
-  // depths move the estimate's depth at all (issue 11 note).
+  // Fusion's estimate follows them. The launch runs in lockstep, so the camera's fixes
+  // keep pace with the pings however loaded the machine is (open loop under load they came
+  // ~0.1/s, too late to fuse, and the FLS-only fixes held the median at the believed depth).
   REQUIRE(est_depths.size() >= 10);
   std::nth_element(est_depths.begin(), est_depths.begin() + est_depths.size() / 2, est_depths.end());
   const double median_depth = est_depths[est_depths.size() / 2];
   INFO("fused estimate depth (median from the 10th measuring fix on) " << median_depth << " m");
-  CHECK_NOFAIL(std::abs(median_depth - true_depth) < 0.5 * std::abs(kBelievedDepth - true_depth));
+  CHECK(std::abs(median_depth - true_depth) < 0.5 * std::abs(kBelievedDepth - true_depth));
 }
