@@ -337,6 +337,69 @@ TEST_CASE("unsupported kinds are named with their member path", "[dynamic_cdr]")
   CHECK_FALSE(unsupported_part(*point(ts)));
 }
 
+TEST_CASE("mutated samples decode or are refused with DecodeError, never read past their end", "[dynamic_cdr][fuzz]") {
+  // Issue 16: the samples above (XCDR1 strings and sequences, XCDR2 appendable and mutable
+  // structs), each mutated a thousand times with a fixed seed.
+  TypeSet ts;
+  DynType* text = ts.add(TypeKind::Struct, "test::Text");
+  text->members = {member("s", ts.string()), member("q", ts.sequence(ts.primitive(TypeKind::Int32))),
+                   member("p", point(ts))};
+  Bytes a(kCdrLe);
+  a.str("hello").pad(2).put<std::uint32_t>(3).put<std::int32_t>(-1).put<std::int32_t>(0).put<std::int32_t>(7);
+  a.pad(4).put(1.5).put(-2.5);
+  DynType* inner = ts.add(TypeKind::Struct, "test::Inner");
+  inner->extensibility = Extensibility::Appendable;
+  inner->members = {member("a", ts.primitive(TypeKind::Int32)), member("b", ts.string())};
+  DynType* outer = ts.add(TypeKind::Struct, "test::Outer");
+  outer->members = {member("inner", inner), member("after", ts.primitive(TypeKind::Int32)),
+                    member("tags", ts.sequence(ts.string()))};
+  Bytes b(kDCdr2Le);
+  b.put<std::uint32_t>(11).put<std::int32_t>(-8).str("hi").pad(1).put<std::int32_t>(77);
+  b.put<std::uint32_t>(19).put<std::uint32_t>(2).str("x").pad(2).str("yz");
+  DynType* cfg = ts.add(TypeKind::Struct, "test::Config");
+  cfg->extensibility = Extensibility::Mutable;
+  cfg->members = {member("gain", ts.primitive(TypeKind::Int32), 7), member("mode", ts.string(), 3),
+                  member("missing", ts.primitive(TypeKind::Float64), 5)};
+  Bytes c(kPlCdr2Le);
+  c.put<std::uint32_t>(32);
+  c.put<std::uint32_t>((4u << 28) | 3).put<std::uint32_t>(8).str("abc");
+  c.put<std::uint32_t>((2u << 28) | 99).put<std::int32_t>(1234);
+  c.put<std::uint32_t>((2u << 28) | 7).put<std::int32_t>(-12);
+  const std::vector<std::pair<const DynType*, std::vector<std::uint8_t>>> corpus = {{text, a.b}, {outer, b.b}, {cfg, c.b}};
+  std::uint64_t x = 0x9e3779b97f4a7c15ull;  // xorshift: the same mutations every run
+  auto next = [&] { return x ^= x << 13, x ^= x >> 7, x ^= x << 17; };
+  for (const auto& [type, good] : corpus) {
+    REQUIRE_NOTHROW(decode(*type, good));
+    int decoded = 0, refused = 0;
+    for (int i = 0; i < 1000; ++i) {
+      std::vector<std::uint8_t> m = good;
+      for (int e = 0, n = 1 + static_cast<int>(next() % 3); e < n && !m.empty(); ++e) {
+        const std::size_t at = next() % m.size();
+        switch (next() % 4) {
+          case 0: m[at] ^= static_cast<std::uint8_t>(1u << (next() % 8)); break;
+          case 1: m.resize(at); break;
+          case 2: m[at] = (next() & 1) ? 0xff : 0x7f; break;  // lengths and counts gone wild
+          default: m.insert(m.begin() + static_cast<std::ptrdiff_t>(at), static_cast<std::uint8_t>(next())); break;
+        }
+      }
+      try {
+        Value v = decode(*type, m);
+        (void)to_yaml(v);
+        (void)to_json(v);
+        ++decoded;
+      } catch (const DecodeError& e) {
+        ++refused;
+        REQUIRE(std::string(e.what()).size() > 0);
+      } catch (const std::exception& e) {
+        FAIL(type->name << " mutation " << i << ": escaped as " << e.what());
+      }
+    }
+    INFO(type->name << ": " << decoded << " decoded, " << refused << " refused");
+    CHECK(decoded > 0);
+    CHECK(refused > 0);
+  }
+}
+
 namespace {
 
 // The types idlc described in a topic descriptor, read back through build_type.

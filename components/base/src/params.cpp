@@ -46,6 +46,13 @@ std::string where_of(const std::string& file, const YAML::Node& n) {
   return file + ":" + std::to_string(n.Mark().line + 1);
 }
 
+// A map key as text; a key that is itself a map or a list (YAML's `? ` complex keys) is
+// refused with its place instead of escaping as yaml-cpp's bad conversion.
+std::string key_of(const std::string& file, const YAML::Node& k) {
+  if (!k.IsScalar()) throw Error(where_of(file, k) + ": a key must be a plain name, not a " + (k.IsMap() ? "map" : k.IsSequence() ? "list" : "null"));
+  return k.Scalar();
+}
+
 bool as_bool(const YAML::Node& v, bool* out) {
   if (!v.IsScalar()) return false;
   const std::string& s = v.Scalar();
@@ -295,7 +302,7 @@ namespace {
 void flatten_into(const YAML::Node& map, const std::string& prefix, const std::string& file,
                   std::vector<ParamAssignment>& out) {
   for (auto it = map.begin(); it != map.end(); ++it) {
-    std::string key = prefix + it->first.as<std::string>();
+    std::string key = prefix + key_of(file, it->first);
     if (it->second.IsMap()) flatten_into(it->second, key + ".", file, out);
     else out.push_back({key, it->second, where_of(file, it->first)});
   }
@@ -340,13 +347,13 @@ std::vector<ParamAssignment> load_param_file(const std::string& path, const std:
   if (root.IsNull()) return {};
   if (!root.IsMap()) throw Error(where_of(path, root) + ": a parameter file is a map of <node>: {ros__parameters: {...}}");
   for (auto it = root.begin(); it != root.end(); ++it) {
-    std::string key = it->first.as<std::string>();
+    std::string key = key_of(path, it->first);
     const YAML::Node& sec = it->second;
     if (!sec.IsMap() || !sec["ros__parameters"])
       throw Error(where_of(path, it->first) + ": section '" + key + "' has no 'ros__parameters' map");
     for (auto k = sec.begin(); k != sec.end(); ++k)
-      if (k->first.as<std::string>() != "ros__parameters")
-        throw Error(where_of(path, k->first) + ": unknown key '" + k->first.as<std::string>() + "' in section '" +
+      if (key_of(path, k->first) != "ros__parameters")
+        throw Error(where_of(path, k->first) + ": unknown key '" + key_of(path, k->first) + "' in section '" +
                     key + "' (only ros__parameters)");
     if (!section_matches(key, fqn)) continue;
     auto& dst = (key == "/**" || key == "**") ? wildcard : specific;

@@ -73,7 +73,34 @@ void Compressor::compress(const uint8_t* in, std::size_t n, std::vector<uint8_t>
 
 bool decompress(const std::string& compression, const uint8_t* in, std::size_t n, std::vector<uint8_t>& out,
                 uint64_t uncompressed_size, std::string* what) {
-  out.resize(uncompressed_size);
+  // The size is the file's word: check it against what the compressed bytes can hold
+  // before allocating it (a corrupt size once asked for exabytes: std::bad_alloc).
+  if (compression == "zstd") {
+    const unsigned long long declared = ZSTD_getFrameContentSize(in, n);
+    if (declared == ZSTD_CONTENTSIZE_ERROR) {
+      *what = "zstd: not a zstd frame";
+      return false;
+    }
+    // A zstd block holds at most 128 KiB and takes at least 3 bytes (an RLE block 4).
+    const uint64_t bound = (static_cast<uint64_t>(n) / 3 + 1) * 131072;
+    if ((declared != ZSTD_CONTENTSIZE_UNKNOWN && declared > uncompressed_size) || uncompressed_size > bound) {
+      *what = "zstd: chunk says " + std::to_string(uncompressed_size) + " bytes, its " + std::to_string(n) +
+              " compressed bytes " +
+              (declared != ZSTD_CONTENTSIZE_UNKNOWN ? "declare " + std::to_string(declared)
+                                                    : "hold at most " + std::to_string(bound));
+      return false;
+    }
+  } else if (compression == "lz4" && uncompressed_size > 256 * static_cast<uint64_t>(n) + 65536) {
+    *what = "lz4: chunk says " + std::to_string(uncompressed_size) + " bytes, more than " + std::to_string(n) +
+            " compressed bytes can hold";
+    return false;
+  }
+  try {
+    out.resize(uncompressed_size);
+  } catch (const std::bad_alloc&) {
+    *what = "cannot allocate " + std::to_string(uncompressed_size) + " bytes for the chunk";
+    return false;
+  }
   if (compression == "zstd") {
     std::size_t r = ZSTD_decompress(out.data(), out.size(), in, n);
     if (ZSTD_isError(r)) {
