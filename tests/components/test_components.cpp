@@ -1,4 +1,6 @@
 // Example components used by the runtime's tests (not part of the product).
+#include <chrono>
+#include <thread>
 #include <atomic>
 #include <stdexcept>
 
@@ -111,9 +113,36 @@ class Thrower : public Component {
   std::shared_ptr<Timer> timer_;
 };
 
+// Hangs in its own code on purpose: for heartbeats that tell busy from dead. Its first
+// timer tick sleeps `stall_s`; each `chatter` sample it hears takes `sample_s`.
+class Staller : public Component {
+ public:
+  static ParamSchema schema() {
+    return ParamSchema()
+        .add_double("stall_s", 0.0, "s", "how long the first timer tick hangs").range(0, 600)
+        .add_double("sample_s", 0.0, "s", "how long each chatter sample takes").range(0, 10);
+  }
+  explicit Staller(Context& ctx) : ctx_(ctx) {
+    ctx.subscribe(kChatter, [this](const MsgPtr<Blob>&) {
+      std::this_thread::sleep_for(std::chrono::duration<double>(ctx_.params().get<double>("sample_s")));
+    });
+    timer_ = ctx.timer(0.1, [this] {
+      if (stalled_) return;
+      stalled_ = true;
+      std::this_thread::sleep_for(std::chrono::duration<double>(ctx_.params().get<double>("stall_s")));
+    });
+  }
+
+ private:
+  Context& ctx_;
+  std::shared_ptr<Timer> timer_;
+  bool stalled_ = false;
+};
+
 }  // namespace dockline::test
 
 DOCKLINE_REGISTER_COMPONENT(dockline::test::Talker, "test::Talker", "publishes Blob samples on chatter")
 DOCKLINE_REGISTER_COMPONENT(dockline::test::Listener, "test::Listener", "forwards chatter to heard")
 DOCKLINE_REGISTER_COMPONENT(dockline::test::Broken, "test::Broken", "always fails to configure")
 DOCKLINE_REGISTER_COMPONENT(dockline::test::Thrower, "test::Thrower", "throws from a callback, timer or parameter hook")
+DOCKLINE_REGISTER_COMPONENT(dockline::test::Staller, "test::Staller", "hangs in a timer or in each sample, on purpose")

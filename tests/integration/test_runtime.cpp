@@ -2,6 +2,8 @@
 // and the participant's error when the kernel refuses the socket buffers.
 #include <catch2/catch.hpp>
 
+#include <signal.h>
+
 #include <atomic>
 #include <mutex>
 
@@ -92,6 +94,65 @@ TEST_CASE("component logs and heartbeats go out on DDS", "[runtime][log]") {
   bool chatter = false;
   for (auto& p : seq_view(hb->publications)) chatter |= std::string(p.topic) == "/" + ns + "/chatter" && p.count >= 20;
   CHECK(chatter);
+  exec.stop();
+}
+
+TEST_CASE("a component stuck in a callback or flooded still sends its heartbeat, saying busy and how far behind",
+          "[runtime][health]") {
+  // Issue 16: heartbeats went out from the component's own executor, so a stuck or flooded
+  // component looked dead. Now: the process's heartbeat thread, with busy_s and backlog.
+  std::string ns = unique("stall");
+  Executor exec("obs", Runtime::get().clock());
+  std::mutex m;
+  std::vector<std::shared_ptr<const topics::m::Heartbeat>> stuck, flooded;
+  Subscription<topics::m::Heartbeat> hbs(topics::kHeartbeat.name, topics::kHeartbeatReaderQos, exec,
+                                         [&](const MsgPtr<topics::m::Heartbeat>& h) {
+                                           std::lock_guard lk(m);
+                                           const std::string node = get_string(h->node).data();
+                                           if (node == "/" + ns + "/stuck") stuck.push_back(h);
+                                           if (node == "/" + ns + "/flooded") flooded.push_back(h);
+                                         });
+  exec.start_thread();
+  TempDir d;
+  // One process: a talker flooding a listener that takes 50 ms a sample, and a component
+  // that hangs 30 s in its first timer tick.
+  const std::string launch = d.write("stall.launch.yaml", R"(launch:
+  - container:
+      name: stall
+      namespace: )" + ns + R"(
+      components:
+        - {type: test::Talker, name: talker, params: {rate: 100.0}}
+        - {type: test::Staller, name: stuck, params: {stall_s: 30.0}}
+        - {type: test::Staller, name: flooded, params: {sample_s: 0.05}}
+)");
+  Child l({dockline_bin(), "launch", launch});
+  const bool seen = wait_until([&] {
+    std::lock_guard lk(m);
+    return !stuck.empty() && stuck.back()->busy_s >= 3.0 && !flooded.empty() && flooded.back()->backlog > 0;
+  }, 60, 0.05);
+  {
+    std::lock_guard lk(m);
+    INFO("stuck: " << stuck.size() << " beats, busy " << (stuck.empty() ? 0.0 : stuck.back()->busy_s)
+                   << " s; flooded: " << flooded.size() << " beats, backlog "
+                   << (flooded.empty() ? 0 : flooded.back()->backlog));
+    CHECK(seen);
+    // Beats kept coming while the component hung: one a second, so at least two since
+    // its callback began (busy_s >= 3 s), each with its busy time growing.
+    int growing = 0;
+    for (std::size_t i = 1; i < stuck.size(); ++i) growing += stuck[i]->busy_s > stuck[i - 1]->busy_s;
+    CHECK(growing >= 2);
+    REQUIRE_FALSE(flooded.empty());
+    CHECK(flooded.back()->received > 0);
+    bool queued = false;
+    for (auto& s : seq_view(flooded.back()->subscriptions)) queued |= s.queued > 0;
+    CHECK(queued);
+  }
+  // What `node list -v` says of them.
+  Child list({dockline_bin(), "node", "list", "-v"});
+  REQUIRE(list.wait_exit(30) == 0);
+  CHECK(list.output().find("busy=") != std::string::npos);
+  l.signal(SIGINT);
+  CHECK(l.wait_exit(60).has_value());
   exec.stop();
 }
 

@@ -281,7 +281,7 @@ TEST_CASE("to_json of a Heartbeat_ is valid JSON with the values", "[msgs][refle
   CHECK(json.find(R"("pid":4242)") != std::string::npos);
   CHECK(json.find(R"("state":1)") != std::string::npos);
   CHECK(json.find(R"("callback_time_max_s":0.25)") != std::string::npos);
-  CHECK(json.find(R"("subscriptions":[{"topic":"sonar/image","count":3,"dropped":0},{"topic":"nav/state","count":18446744073709551615,"dropped":2}])") != std::string::npos);
+  CHECK(json.find(R"("subscriptions":[{"topic":"sonar/image","count":3,"dropped":0,"queued":0},{"topic":"nav/state","count":18446744073709551615,"dropped":2,"queued":0}])") != std::string::npos);
   CHECK(json.find(R"("publications":[])") != std::string::npos);
 
   // doubles read back exactly
@@ -382,7 +382,7 @@ TEST_CASE("to_yaml prints like ros2 topic echo and elides long sequences", "[msg
   CHECK(hy.find("\ntype: 'true'\n") != std::string::npos);
   CHECK(hy.find("\nhost: 'it''s'\n") != std::string::npos);
   CHECK(hy.find("\nreason: \"line\\nbreak\"\n") != std::string::npos);
-  CHECK(hy.find("\nsubscriptions:\n- topic: sonar/image\n  count: 3\n  dropped: 0\npublications: []\n") != std::string::npos);
+  CHECK(hy.find("\nsubscriptions:\n- topic: sonar/image\n  count: 3\n  dropped: 0\n  queued: 0\npublications: []\n") != std::string::npos);
 }
 
 TEST_CASE("idl_schema is self-contained IDL of the type and its dependencies", "[msgs][reflect]") {

@@ -280,13 +280,17 @@ int cmd_node(Args a) {
     if (!verbose) continue;
     double age = static_cast<double>(Clock::wall_ns() - h->header.stamp_ns) * 1e-9;
     std::printf("    on %s pid %d, heartbeat %.1f s ago; received=%llu published=%llu dropped=%llu callbacks=%llu "
-                "exceptions=%llu mean=%.3f ms max=%.3f ms\n",
+                "exceptions=%llu mean=%.3f ms max=%.3f ms backlog=%llu",
                 get_string(h->host).data(), h->pid, age, (unsigned long long)h->received,
                 (unsigned long long)h->published, (unsigned long long)h->dropped, (unsigned long long)h->callbacks,
-                (unsigned long long)h->exceptions, h->callback_time_mean_s * 1e3, h->callback_time_max_s * 1e3);
+                (unsigned long long)h->exceptions, h->callback_time_mean_s * 1e3, h->callback_time_max_s * 1e3,
+                (unsigned long long)h->backlog);
+    // A callback that has run for a second or more: busy (or stuck), not dead.
+    if (h->busy_s >= 1.0) std::printf(" busy=%.1f s in one callback", h->busy_s);
+    std::printf("\n");
     for (auto& c : seq_view(h->subscriptions))
-      std::printf("    sub %s count=%llu dropped=%llu\n", c.topic, (unsigned long long)c.count,
-                  (unsigned long long)c.dropped);
+      std::printf("    sub %s count=%llu dropped=%llu queued=%llu\n", c.topic, (unsigned long long)c.count,
+                  (unsigned long long)c.dropped, (unsigned long long)c.queued);
     for (auto& c : seq_view(h->publications))
       std::printf("    pub %s count=%llu dropped=%llu\n", c.topic, (unsigned long long)c.count,
                   (unsigned long long)c.dropped);

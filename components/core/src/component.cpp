@@ -5,11 +5,16 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <climits>
+#include <cstdio>
+#include <condition_variable>
 #include <cstdlib>
 #include <filesystem>
+#include <thread>
 
 #include "dockline/base/error.hpp"
+#include "dockline/core/lockstep.hpp"
 #include "dockline/core/log.hpp"
 #include "dockline/core/runtime.hpp"
 #include "dockline/core/runtime_topics.hpp"
@@ -32,6 +37,69 @@ std::string node_fqn(std::string_view ns, std::string_view name) {
   return ns.empty() ? "/" + std::string(name) : "/" + std::string(ns) + "/" + std::string(name);
 }
 
+// ---- heartbeats -----------------------------------------------------------------
+
+namespace {
+// Every component's 1 Hz heartbeat goes out from one thread of the process's own, not from
+// the component's executor: a component stuck in a callback or flooded with samples still
+// reports on time, and says so (busy_s, backlog), so a watchdog can tell busy from dead.
+// (On the executor, the heartbeat of a camera detector that never caught up went 50 s stale.)
+class HeartbeatService {
+ public:
+  static HeartbeatService& get() {
+    static auto* s = new HeartbeatService;  // never destroyed: contexts may outlive statics
+    return *s;
+  }
+  void add(const void* key, std::function<void()> beat) {
+    std::lock_guard lk(m_);
+    beats_.emplace_back(key, std::move(beat));
+    if (!thread_.joinable()) {
+      stop_ = false;
+      thread_ = std::thread([this] { run(); });
+    }
+  }
+  // Waits for a beat of `key` that is under way; the thread ends with the last component.
+  void remove(const void* key) {
+    std::thread done;
+    {
+      std::lock_guard lk(m_);
+      std::erase_if(beats_, [&](const auto& b) { return b.first == key; });
+      if (beats_.empty() && thread_.joinable() && thread_.get_id() != std::this_thread::get_id()) {
+        stop_ = true;
+        cv_.notify_all();
+        done = std::move(thread_);
+      }
+    }
+    if (done.joinable()) done.join();
+  }
+
+ private:
+  void run() {
+    lockstep::Untagged untagged;  // health is not part of any lockstep step
+    std::unique_lock lk(m_);
+    auto next = std::chrono::steady_clock::now();
+    while (!stop_) {
+      next += std::chrono::seconds(1);
+      if (cv_.wait_until(lk, next, [&] { return stop_; })) break;
+      const auto now = std::chrono::steady_clock::now();
+      if (now > next + std::chrono::seconds(1)) next = now;  // after a stall (SIGSTOP): no burst of beats
+      for (auto& b : beats_) {
+        try {
+          b.second();
+        } catch (const std::exception& e) {
+          std::fprintf(stderr, "heartbeat failed: %s\n", e.what());
+        }
+      }
+    }
+  }
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::vector<std::pair<const void*, std::function<void()>>> beats_;
+  std::thread thread_;
+  bool stop_ = false;
+};
+}  // namespace
+
 // ---- context -------------------------------------------------------------------
 
 struct Context::Internals {
@@ -39,7 +107,6 @@ struct Context::Internals {
   std::shared_ptr<Publisher<topics::m::ParamReply>> reply;
   std::shared_ptr<Publisher<topics::m::ParameterEvent>> events;
   std::unique_ptr<Subscription<topics::m::ParamRequest>> requests;
-  std::shared_ptr<Timer> heartbeat_timer;
   std::mutex hb_m;
 };
 
@@ -63,14 +130,15 @@ Context::Context(const ComponentConfig& cfg, const ParamSchema& schema)
   // A callback or timer that threw: this component is in ERROR, the process and its other
   // components go on.
   exec_->on_exception([this](const std::string& what) { change_state(NodeState::Error, what, true); });
-  // Health goes out on the wall clock: it says the process is alive, whatever the sim does.
-  in_->heartbeat_timer = exec_->add_timer(1.0, [this] { publish_heartbeat(); }, true);
+  // Health goes out on the wall clock, from the heartbeat thread: it says the process is
+  // alive, whatever the sim does and however busy this component's executor is.
   publish_heartbeat();
+  HeartbeatService::get().add(this, [this] { publish_heartbeat(); });
 }
 
 Context::~Context() {
+  HeartbeatService::get().remove(this);
   exec_->stop();
-  in_->heartbeat_timer->cancel();
   in_->requests.reset();
   {
     std::lock_guard lk(m_);
@@ -139,6 +207,7 @@ void Context::publish_heartbeat() {
   m->exceptions = exec_->exceptions();
   m->callback_time_mean_s = st.callbacks ? st.total_s / static_cast<double>(st.callbacks) : 0.0;
   m->callback_time_max_s = st.max_s;
+  m->busy_s = exec_->busy_s();
   m->dropped = dropped_extra_;
   std::lock_guard lk(m_);
   auto fill = [](auto& seq, const auto& list, uint64_t& total, uint64_t& dropped) {
@@ -147,11 +216,13 @@ void Context::publish_heartbeat() {
       set_string(b[i].topic, list[i].first);
       b[i].count = list[i].second->count;
       b[i].dropped = list[i].second->dropped;
+      b[i].queued = list[i].second->queued;
       total += b[i].count;
       dropped += b[i].dropped;
     }
   };
   fill(m->subscriptions, sub_counters_, m->received, m->dropped);
+  for (const auto& s : seq_view(m->subscriptions)) m->backlog += s.queued;
   fill(m->publications, pub_counters_, m->published, m->dropped);
   in_->heartbeat->publish(std::move(m));
 }

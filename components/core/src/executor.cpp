@@ -103,6 +103,7 @@ int64_t Executor::fire_timers(Which which, uint64_t* fired) {
   for (auto& t : due) {
     if (t->cancelled()) continue;
     int64_t t0 = Clock::steady_ns();
+    begin_callback(t0);
     try {
       t->cb_();
     } catch (const std::exception& e) {

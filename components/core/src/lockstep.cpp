@@ -200,7 +200,14 @@ bool enabled() {
   return requested() && Runtime::initialised() && Runtime::get().clock().source() == ClockSource::Sim;
 }
 
-int64_t write_tag() { return st().tag.load(std::memory_order_relaxed); }
+namespace {
+thread_local bool t_untagged = false;
+}
+
+Untagged::Untagged() : before_(t_untagged) { t_untagged = true; }
+Untagged::~Untagged() { t_untagged = before_; }
+
+int64_t write_tag() { return t_untagged ? -1 : st().tag.load(std::memory_order_relaxed); }
 
 Hold::Hold(std::string /*what*/) {
   if (!enabled()) return;

@@ -178,6 +178,7 @@ void SubscriptionBase::deliver_local(const std::shared_ptr<const void>& sample, 
       counters_->dropped++;
     }
     queue_.emplace_back(sample, tag);
+    counters_->queued = queue_.size();
   }
   dds_set_guardcondition(guard_, true);
 }
@@ -185,6 +186,7 @@ void SubscriptionBase::deliver_local(const std::shared_ptr<const void>& sample, 
 void SubscriptionBase::run(const std::shared_ptr<const void>& sample) {
   counters_->count++;
   int64_t t0 = Clock::steady_ns();
+  exec_.begin_callback(t0);
   // Caught here, not only in the executor, so the samples queued after this one still run.
   try {
     invoke(sample);
@@ -240,6 +242,7 @@ void SubscriptionBase::take_arrived(bool all) {
     {
       std::lock_guard lk(qm_);
       batch.swap(queue_);
+      counters_->queued = 0;
     }
     for (auto& s : batch) arrived(std::move(s.first), s.second);
     batch.clear();

@@ -81,8 +81,16 @@ class Executor {
     return stats_;
   }
   void add_stats(double s) {
+    busy_since_ns_.store(0, std::memory_order_relaxed);
     std::lock_guard lk(stats_m_);
     stats_.add(s);
+  }
+  // A callback starts (steady clock; add_stats ends it). busy_s: how long the one running
+  // now has run, 0 when idle; read by the heartbeat thread.
+  void begin_callback(int64_t t0) { busy_since_ns_.store(t0, std::memory_order_relaxed); }
+  double busy_s() const {
+    const int64_t t = busy_since_ns_.load(std::memory_order_relaxed);
+    return t ? static_cast<double>(Clock::steady_ns() - t) * 1e-9 : 0.0;
   }
 
   // Component code that throws never ends the process: every timer callback and every
@@ -122,6 +130,7 @@ class Executor {
   int clock_listener_ = 0;
   mutable std::mutex stats_m_;
   CallbackStats stats_;
+  std::atomic<int64_t> busy_since_ns_{0};
   std::mutex exc_m_;
   ExceptionHandler on_exception_;
   std::atomic<uint64_t> exceptions_{0};

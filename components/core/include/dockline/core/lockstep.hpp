@@ -37,8 +37,20 @@ bool requested();
 // This process takes part: requested() and the runtime follows the simulator's clock.
 bool enabled();
 // The tag of a sample written now: t + round during a round of the step at t (or t during
-// the world's own writes of the step), -1 outside a round.
+// the world's own writes of the step), -1 outside a round and on an Untagged thread.
 int64_t write_tag();
+// While one lives, what this thread writes is outside every round (the heartbeat thread:
+// health says the process is alive, it is not part of the step).
+class Untagged {
+ public:
+  Untagged();
+  ~Untagged();
+  Untagged(const Untagged&) = delete;
+  Untagged& operator=(const Untagged&) = delete;
+
+ private:
+  bool before_;
+};
 inline bool is_round_tag(int64_t ts) { return ts >= 0 && ts < kWallTagMin; }
 
 // Keeps the current round of this process open while work started in it completes on

@@ -26,6 +26,7 @@ namespace dockline {
 struct EndpointCounters {
   std::atomic<uint64_t> count{0};
   std::atomic<uint64_t> dropped{0};
+  std::atomic<uint64_t> queued{0};  // subscriptions: samples in the in-process queue, not yet handled
 };
 
 class IntraEndpoint {
