@@ -5,6 +5,7 @@
 
 #include <signal.h>
 
+#include <cmath>
 #include <map>
 #include <mutex>
 
@@ -248,4 +249,110 @@ TEST_CASE("dockline param set of a value the sonar detector cannot use fails and
   }
   run.signal(SIGINT);
   CHECK(run.wait_exit(20) == 0);
+}
+
+TEST_CASE("a foreign writer's non-finite navigation, estimate and detections are rejected and counted, never acted on",
+          "[exceptions][malformed]") {
+  // Issue 16: a writer from outside dockline publishes under our topic and type names.
+  // Guidance and fusion drop what they must not act on and count it as dropped.
+  namespace m = topics::m;
+  // Each in its own namespace: fusion's own (invalid) estimates must not reach guidance.
+  std::string ns = unique("bad"), fns = unique("badf");
+  Watch w;
+  Child g({dockline_bin(), "run", "guidance::Guidance", "--name", "guidance", "--ns", ns}, product_plugin_env());
+  Child f({dockline_bin(), "run", "fusion::Fusion", "--name", "fusion", "--ns", fns, "--params-file",
+           source_dir() + "/config/vehicle.yaml"},
+          product_plugin_env());
+  REQUIRE(wait_until([&] { return w.in("/" + ns + "/guidance", kActive) && w.in("/" + fns + "/fusion", kActive); }, 30));
+  Executor e("obs", Runtime::get().clock());
+  std::mutex mx;
+  std::vector<double> distances;
+  int fixes = 0;
+  Subscription<m::GuidanceState> gs("/" + ns + "/guidance/state", topics::kGuidanceState.qos, e,
+                                    [&](const MsgPtr<m::GuidanceState>& s) {
+                                      std::lock_guard lk(mx);
+                                      distances.push_back(s->distance_to_dock);
+                                    });
+  Subscription<m::DockFix> fx("/" + fns + "/dock/fix", topics::kDockFix.qos, e, [&](const MsgPtr<m::DockFix>&) {
+    std::lock_guard lk(mx);
+    ++fixes;
+  });
+  e.start_thread();
+  Publisher<m::NavState> nav("/" + ns + "/nav/state", topics::kNavState.qos);
+  Publisher<m::NavState> fnav("/" + fns + "/nav/state", topics::kNavState.qos);
+  Publisher<m::DockEstimate> est("/" + ns + "/dock/estimate", topics::kDockEstimate.qos);
+  Publisher<m::SonarDetections> det("/" + fns + "/sonar/detections", topics::kSonarDetections.qos);
+  REQUIRE(nav.wait_for_readers(1, 20));
+  REQUIRE(fnav.wait_for_readers(1, 20));
+  REQUIRE(est.wait_for_readers(1, 20));
+  REQUIRE(det.wait_for_readers(1, 20));
+  auto send_nav = [&](double north, Publisher<m::NavState>* to = nullptr) {
+    auto n = make_msg<m::NavState>();
+    set_string(n->header.frame_id, "ned");
+    n->north = north, n->east = 0, n->depth = 3, n->altitude = NAN;  // altitude NaN is allowed (no DVL lock)
+    n->status = dockline_msgs_msg_dds__NavState__STATUS_NAV_VALID;
+    (to ? *to : nav).publish(std::move(n));
+  };
+  auto send_est = [&](double north) {
+    auto x = make_msg<m::DockEstimate>();
+    set_string(x->header.frame_id, "ned");
+    x->valid = true;
+    x->position[0] = north, x->position[1] = 0, x->position[2] = 2.5;
+    est.publish(std::move(x));
+  };
+  // A good pair: guidance reports ~10 m (the estimate re-sent until it follows the
+  // navigation: two writers' samples are not ordered).
+  send_nav(-10);
+  send_nav(-10, &fnav);
+  REQUIRE(wait_until([&] {
+    send_est(0);
+    std::lock_guard lk(mx);
+    return !distances.empty() && std::abs(distances.back() - 10.0) < 0.2;
+  }, 20, 0.3));
+  const uint64_t g0 = w.get("/" + ns + "/guidance")->dropped, f0 = w.get("/" + fns + "/fusion")->dropped;
+  // The foreign writer: a NaN position, a valid estimate nowhere, a tracked detection at NaN.
+  send_nav(NAN);
+  send_nav(NAN, &fnav);
+  send_est(INFINITY);
+  auto d = make_msg<m::SonarDetections>();
+  set_string(d->header.frame_id, "sonar");
+  auto* dd = seq_resize(d->detections, 1);
+  dd[0].range = NAN, dd[0].azimuth = 0.1, dd[0].range_extent = 1, dd[0].is_tracked = true;
+  det.publish(std::move(d));
+  // Counted: guidance two (nav, estimate), fusion two (nav, the detection).
+  CHECK(wait_until([&] {
+    auto hg = w.get("/" + ns + "/guidance");
+    auto hf = w.get("/" + fns + "/fusion");
+    return hg && hf && hg->dropped >= g0 + 2 && hf->dropped >= f0 + 2;
+  }, 20));
+  // Not acted on: guidance still believes the good pair, fusion made no fix of the NaN
+  // detection (nor of any other: it had no good navigation before the bad one either way).
+  // A good estimate again: the distance uses the last *good* position.
+  std::size_t seen = 0;
+  {
+    std::lock_guard lk(mx);
+    seen = distances.size();
+  }
+  REQUIRE(wait_until([&] {
+    send_est(0);
+    std::lock_guard lk(mx);
+    return distances.size() >= seen + 2;
+  }, 20, 0.3));
+  {
+    std::lock_guard lk(mx);
+    INFO(g.output());
+    std::string all;
+    for (double x : distances) all += std::to_string(x) + " ";
+    INFO("distances: " << all << " (from " << seen << ")");
+    for (std::size_t i = seen; i < distances.size(); ++i) CHECK(std::abs(distances[i] - 10.0) < 0.2);
+    CHECK(std::abs(distances.back() - 10.0) < 0.2);
+    CHECK(fixes == 0);
+  }
+  CHECK(w.get("/" + ns + "/guidance")->state == kActive);
+  CHECK(w.get("/" + fns + "/fusion")->state == kActive);
+  e.stop();
+  g.signal(SIGINT);
+  f.signal(SIGINT);
+  CHECK(g.wait_exit(20) == 0);
+  CHECK(f.wait_exit(20) == 0);
 }

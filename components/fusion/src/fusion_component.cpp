@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 
+#include "dockline/base/finite.hpp"
 #include "dockline/base/frames.hpp"
 #include "dockline/core/component.hpp"
 #include "dockline/fusion/dock_tracker.hpp"
@@ -52,6 +53,8 @@ class FusionComponent : public Component {
     configure();
     ctx.on_param_changed([this](const std::string&) { configure(); });
     ctx.subscribe(topics::kNavState, [this](const MsgPtr<m::NavState>& n) {
+      if (!all_finite({n->north, n->east, n->depth, n->roll, n->pitch, n->yaw}))
+        return reject("nav/state", "a non-finite position or attitude");
       std::lock_guard lk(m_);
       nav_ = n;
     });
@@ -63,6 +66,8 @@ class FusionComponent : public Component {
       img_w_ = static_cast<int>(ci->width), img_h_ = static_cast<int>(ci->height);
     });
     ctx.subscribe(topics::kLedDetections, [this](const MsgPtr<m::LedDetections>& l) {
+      for (const auto& d : seq_view(l->detections))
+        if (!all_finite({d.u, d.v, d.azimuth, d.elevation})) return reject("camera/leds", "a non-finite pixel or angle");
       std::lock_guard lk(m_);
       leds_ = l;
     });
@@ -142,6 +147,8 @@ class FusionComponent : public Component {
       nav = nav_, leds = leds_, K = intr_, w = img_w_, h = img_h_;
     }
     if (!best || !nav) return;
+    if (!all_finite({best->range, best->azimuth, best->range_extent}) || !(best->range >= 0))
+      return reject("sonar/detections", "a tracked detection at a non-finite or negative range");
     auto& p = ctx_.params();
     const NavPose pose = pose_of(*nav);
     const SonarReturn s{best->range, best->azimuth};
@@ -183,6 +190,10 @@ class FusionComponent : public Component {
 
   void on_markers(const m::MarkerDetections& md) {
     if (!md.pose_valid) return;
+    // Position and its 3x3 block of the covariance: what the fix uses.
+    bool finite = all_finite(md.position, 3);
+    for (int a = 0; a < 3 && finite; ++a) finite = all_finite(md.covariance + a * 6, 3);
+    if (!finite) return reject("camera/markers", "a valid pose with a non-finite position or covariance");
     std::shared_ptr<const m::NavState> nav;
     {
       std::lock_guard lk(m_);
@@ -252,6 +263,12 @@ class FusionComponent : public Component {
   std::unique_ptr<FixBuilder> fixes_;
   std::mutex m_;
   std::shared_ptr<const m::NavState> nav_;
+  RejectLog rejected_;
+  // A sample fusion must not act on: counted as dropped, logged the first time and every 100th.
+  void reject(const char* topic, const char* why) {
+    ctx_.count_dropped();
+    if (rejected_.should_log()) ctx_.log().warn("{} sample rejected: {} ({} rejected so far)", topic, why, rejected_.count());
+  }
   std::shared_ptr<const m::LedDetections> leds_;
   std::optional<Intrinsics> intr_;
   VehicleMounts mounts_;
