@@ -8,3 +8,7 @@ tools/build.sh
 # program its own domain id, so they may run in parallel.
 cd build
 ctest --output-on-failure -j "${DOCKLINE_TEST_JOBS:-2}" --timeout 300 "$@"
+cd ..
+# The libFuzzer targets (clang, ASan + UBSan) for a short, repeatable budget; longer runs:
+# tools/fuzz.sh --seconds 600. DOCKLINE_FUZZ_RUNS=0 skips them.
+if [ "${DOCKLINE_FUZZ_RUNS:-3000}" != "0" ]; then tools/fuzz.sh --runs "${DOCKLINE_FUZZ_RUNS:-3000}"; fi

@@ -218,3 +218,46 @@ TEST_CASE("mutated Oculus streams are framed and decoded or dropped, never read 
   CHECK(decoded > 0);
   CHECK(refused > 0);
 }
+
+TEST_CASE("every input in the fuzz corpora (the libFuzzer findings among them) loads or is refused cleanly",
+          "[fuzz][regression]") {
+  // tests/fuzz/corpus: tools/fuzz.sh's seeds, and each input it ever found a fault with
+  // (regression-*): a std::length_error in the MCAP reader, a stack-use-after-scope in
+  // the parameter-file loader.
+  namespace fs = std::filesystem;
+  const fs::path root = fs::path(testing::source_dir()) / "tests/fuzz/corpus";
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(root / "mcap")) {
+    ++files;
+    INFO(e.path());
+    try {
+      recorder::mcap::Reader r(e.path().string());
+      r.for_each([](const recorder::mcap::MessageView&) { return true; });
+    } catch (const Error&) {
+    }
+  }
+  for (const auto& e : fs::directory_iterator(root / "yaml")) {
+    ++files;
+    INFO(e.path());
+    try {
+      (void)sim::load_scenario(e.path().string());
+    } catch (const Error&) {
+    }
+    try {
+      (void)load_param_file(e.path().string(), "/vehicle/camera_driver");
+    } catch (const Error&) {
+    }
+  }
+  for (const auto& e : fs::directory_iterator(root / "oculus")) {
+    ++files;
+    const std::string bytes = slurp(e.path().string());
+    oculus::Framer f;
+    f.feed({reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()});
+    std::vector<uint8_t> msg;
+    int pings = 0;
+    while (f.next(msg))
+      if (oculus::decode_ping(msg)) ++pings;
+    CHECK(pings > 0);  // the seeds are whole pings
+  }
+  CHECK(files >= 8);
+}

@@ -348,7 +348,9 @@ std::vector<ParamAssignment> load_param_file(const std::string& path, const std:
   if (!root.IsMap()) throw Error(where_of(path, root) + ": a parameter file is a map of <node>: {ros__parameters: {...}}");
   for (auto it = root.begin(); it != root.end(); ++it) {
     std::string key = key_of(path, it->first);
-    const YAML::Node& sec = it->second;
+    // By value: yaml-cpp's iterator hands out a proxy, so a reference to it->second outlived
+    // it (AddressSanitizer: stack-use-after-scope, found by tools/fuzz.sh).
+    const YAML::Node sec = it->second;
     if (!sec.IsMap() || !sec["ros__parameters"])
       throw Error(where_of(path, it->first) + ": section '" + key + "' has no 'ros__parameters' map");
     for (auto k = sec.begin(); k != sec.end(); ++k)

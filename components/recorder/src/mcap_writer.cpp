@@ -74,7 +74,12 @@ void Compressor::compress(const uint8_t* in, std::size_t n, std::vector<uint8_t>
 bool decompress(const std::string& compression, const uint8_t* in, std::size_t n, std::vector<uint8_t>& out,
                 uint64_t uncompressed_size, std::string* what) {
   // The size is the file's word: check it against what the compressed bytes can hold
-  // before allocating it (a corrupt size once asked for exabytes: std::bad_alloc).
+  // before allocating it (a corrupt size once asked for exabytes: std::bad_alloc; with an
+  // unknown compression name, std::length_error before the name was even checked).
+  if (compression != "zstd" && compression != "lz4") {
+    *what = "unknown compression '" + compression + "'";
+    return false;
+  }
   if (compression == "zstd") {
     const unsigned long long declared = ZSTD_getFrameContentSize(in, n);
     if (declared == ZSTD_CONTENTSIZE_ERROR) {
@@ -97,7 +102,7 @@ bool decompress(const std::string& compression, const uint8_t* in, std::size_t n
   }
   try {
     out.resize(uncompressed_size);
-  } catch (const std::bad_alloc&) {
+  } catch (const std::exception&) {  // bad_alloc, length_error
     *what = "cannot allocate " + std::to_string(uncompressed_size) + " bytes for the chunk";
     return false;
   }
