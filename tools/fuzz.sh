@@ -45,7 +45,7 @@ build() {  # name, sources..., then -- libs
   [ $# -gt 0 ] && shift && libs=("$@")
   local bin="$out/fuzz_$name"
   local newest
-  newest=$(ls -t "${srcs[@]}" tools/fuzz.sh | head -1)
+  newest=$(ls -t "${srcs[@]}" tools/fuzz.sh tests/fuzz/*.hpp | head -1)
   if [ ! -x "$bin" ] || [ "$newest" -nt "$bin" ]; then
     echo "fuzz: building $bin"
     clang++ "${flags[@]}" "${srcs[@]}" -o "$bin" "${libs[@]}"

@@ -354,8 +354,8 @@ std::vector<ParamAssignment> load_param_file(const std::string& path, const std:
     if (!sec.IsMap() || !sec["ros__parameters"])
       throw Error(where_of(path, it->first) + ": section '" + key + "' has no 'ros__parameters' map");
     for (auto k = sec.begin(); k != sec.end(); ++k)
-      if (key_of(path, k->first) != "ros__parameters")
-        throw Error(where_of(path, k->first) + ": unknown key '" + key_of(path, k->first) + "' in section '" +
+      if (const std::string name = key_of(path, k->first); name != "ros__parameters")
+        throw Error(where_of(path, k->first) + ": unknown key '" + name + "' in section '" +
                     key + "' (only ros__parameters)");
     if (!section_matches(key, fqn)) continue;
     auto& dst = (key == "/**" || key == "**") ? wildcard : specific;

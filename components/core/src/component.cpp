@@ -183,6 +183,12 @@ void Context::change_state(NodeState s, const std::string& reason, bool from_exc
   publish_heartbeat();
 }
 
+void Context::reject_input(const char* topic, const char* why) {
+  count_dropped();
+  const uint64_t n = ++rejected_;
+  if (n % 100 == 1) logger_->warn("{} sample rejected: {} ({} rejected so far)", topic, why, n);
+}
+
 void Context::configuration_failed(const std::string& reason) {
   failed_ = reason;
   set_state(NodeState::Error, reason);

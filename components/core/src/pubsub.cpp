@@ -238,18 +238,17 @@ void SubscriptionBase::take_arrived(bool all) {
   // of frames slower to handle than to arrive (issue 16: a busy camera detector's
   // heartbeat was 50 s old). A round (`all`) takes everything written before it.
   std::deque<std::pair<std::shared_ptr<const void>, int64_t>> batch;
-  do {
+  while (true) {
     {
       std::lock_guard lk(qm_);
       batch.swap(queue_);
       counters_->queued = 0;
     }
+    if (batch.empty()) break;
     for (auto& s : batch) arrived(std::move(s.first), s.second);
     batch.clear();
     if (!all) break;
-    std::lock_guard lk(qm_);
-    if (queue_.empty()) break;
-  } while (true);
+  }
   // Samples from other processes: deserialised into a sample we own, then shared (outside
   // a round at most a history's worth per pass; the read condition stays triggered for the rest).
   for (std::size_t budget = all ? SIZE_MAX : std::max<std::size_t>(max_queue_, 1); budget > 0; --budget) {

@@ -54,7 +54,7 @@ class FusionComponent : public Component {
     ctx.on_param_changed([this](const std::string&) { configure(); });
     ctx.subscribe(topics::kNavState, [this](const MsgPtr<m::NavState>& n) {
       if (!all_finite({n->north, n->east, n->depth, n->roll, n->pitch, n->yaw}))
-        return reject("nav/state", "a non-finite position or attitude");
+        return ctx_.reject_input("nav/state", "a non-finite position or attitude");
       std::lock_guard lk(m_);
       nav_ = n;
     });
@@ -67,7 +67,7 @@ class FusionComponent : public Component {
     });
     ctx.subscribe(topics::kLedDetections, [this](const MsgPtr<m::LedDetections>& l) {
       for (const auto& d : seq_view(l->detections))
-        if (!all_finite({d.u, d.v, d.azimuth, d.elevation})) return reject("camera/leds", "a non-finite pixel or angle");
+        if (!all_finite({d.u, d.v, d.azimuth, d.elevation})) return ctx_.reject_input("camera/leds", "a non-finite pixel or angle");
       std::lock_guard lk(m_);
       leds_ = l;
     });
@@ -148,7 +148,7 @@ class FusionComponent : public Component {
     }
     if (!best || !nav) return;
     if (!all_finite({best->range, best->azimuth, best->range_extent}) || !(best->range >= 0))
-      return reject("sonar/detections", "a tracked detection at a non-finite or negative range");
+      return ctx_.reject_input("sonar/detections", "a tracked detection at a non-finite or negative range");
     auto& p = ctx_.params();
     const NavPose pose = pose_of(*nav);
     const SonarReturn s{best->range, best->azimuth};
@@ -193,7 +193,7 @@ class FusionComponent : public Component {
     // Position and its 3x3 block of the covariance: what the fix uses.
     bool finite = all_finite(md.position, 3);
     for (int a = 0; a < 3 && finite; ++a) finite = all_finite(md.covariance + a * 6, 3);
-    if (!finite) return reject("camera/markers", "a valid pose with a non-finite position or covariance");
+    if (!finite) return ctx_.reject_input("camera/markers", "a valid pose with a non-finite position or covariance");
     std::shared_ptr<const m::NavState> nav;
     {
       std::lock_guard lk(m_);
@@ -263,12 +263,6 @@ class FusionComponent : public Component {
   std::unique_ptr<FixBuilder> fixes_;
   std::mutex m_;
   std::shared_ptr<const m::NavState> nav_;
-  RejectLog rejected_;
-  // A sample fusion must not act on: counted as dropped, logged the first time and every 100th.
-  void reject(const char* topic, const char* why) {
-    ctx_.count_dropped();
-    if (rejected_.should_log()) ctx_.log().warn("{} sample rejected: {} ({} rejected so far)", topic, why, rejected_.count());
-  }
   std::shared_ptr<const m::LedDetections> leds_;
   std::optional<Intrinsics> intr_;
   VehicleMounts mounts_;

@@ -84,7 +84,7 @@ class GuidanceComponent : public dockline::Component {
     ctx.subscribe(topics::kNavState, [this](const MsgPtr<m::NavState>& n) {
       // altitude may be NaN (no DVL lock, as the IDL says); the pose may not.
       if (!all_finite({n->north, n->east, n->depth, n->roll, n->pitch, n->yaw}))
-        return reject("nav/state", "a non-finite position or attitude");
+        return ctx_.reject_input("nav/state", "a non-finite position or attitude");
       std::lock_guard lk(m_);
       obs_.nav_valid = (n->status & dockline_msgs_msg_dds__NavState__STATUS_NAV_VALID) != 0;
       obs_.nav_t = now();
@@ -95,7 +95,7 @@ class GuidanceComponent : public dockline::Component {
       while (nav_hist_.size() > 50) nav_hist_.pop_front();
     });
     ctx.subscribe(topics::kDockEstimate, [this](const MsgPtr<m::DockEstimate>& e) {
-      if (e->valid && !all_finite(e->position, 3)) return reject("dock/estimate", "a valid estimate at a non-finite position");
+      if (e->valid && !all_finite(e->position, 3)) return ctx_.reject_input("dock/estimate", "a valid estimate at a non-finite position");
       std::lock_guard lk(m_);
       obs_.dock_valid = e->valid;
       obs_.dock = {e->position[0], e->position[1], e->position[2]};
@@ -311,13 +311,7 @@ class GuidanceComponent : public dockline::Component {
   std::recursive_mutex m_;
   DockingSequence seq_;
   Observation obs_;
-  // A sample guidance must not act on: counted as dropped, logged the first time and every 100th.
-  void reject(const char* topic, const char* why) {
-    ctx_.count_dropped();
-    if (rejected_.should_log()) ctx_.log().warn("{} sample rejected: {} ({} rejected so far)", topic, why, rejected_.count());
-  }
   double roll_ = 0, pitch_ = 0, distance_ = NAN;
-  RejectLog rejected_;
   struct NavSample {
     double t;
     Eigen::Vector3d p;

@@ -77,7 +77,7 @@ bool decompress(const std::string& compression, const uint8_t* in, std::size_t n
   // before allocating it (a corrupt size once asked for exabytes: std::bad_alloc; with an
   // unknown compression name, std::length_error before the name was even checked).
   if (compression != "zstd" && compression != "lz4") {
-    *what = "unknown compression '" + compression + "'";
+    *what = "unsupported chunk compression '" + compression + "'";
     return false;
   }
   if (compression == "zstd") {
@@ -95,7 +95,7 @@ bool decompress(const std::string& compression, const uint8_t* in, std::size_t n
                                                     : "hold at most " + std::to_string(bound));
       return false;
     }
-  } else if (compression == "lz4" && uncompressed_size > 256 * static_cast<uint64_t>(n) + 65536) {
+  } else if (uncompressed_size > 256 * static_cast<uint64_t>(n) + 65536) {  // lz4
     *what = "lz4: chunk says " + std::to_string(uncompressed_size) + " bytes, more than " + std::to_string(n) +
             " compressed bytes can hold";
     return false;
@@ -118,42 +118,39 @@ bool decompress(const std::string& compression, const uint8_t* in, std::size_t n
     }
     return true;
   }
-  if (compression == "lz4") {
-    LZ4F_dctx* d = nullptr;
-    if (LZ4F_isError(LZ4F_createDecompressionContext(&d, LZ4F_VERSION))) {
-      *what = "lz4: no decompression context";
-      return false;
-    }
-    std::size_t src_left = n, dst_done = 0;
-    const uint8_t* src = in;
-    bool ok = true;
-    while (src_left > 0) {
-      std::size_t dst_n = out.size() - dst_done, src_n = src_left;
-      std::size_t r = LZ4F_decompress(d, out.data() + dst_done, &dst_n, src, &src_n, nullptr);
-      if (LZ4F_isError(r)) {
-        *what = std::string("lz4: ") + LZ4F_getErrorName(r);
-        ok = false;
-        break;
-      }
-      dst_done += dst_n;
-      src += src_n;
-      src_left -= src_n;
-      if (r == 0) break;  // frame complete
-      if (src_n == 0 && dst_n == 0) {
-        *what = "lz4: truncated frame";
-        ok = false;
-        break;
-      }
-    }
-    LZ4F_freeDecompressionContext(d);
-    if (ok && dst_done != uncompressed_size) {
-      *what = "lz4: " + std::to_string(dst_done) + " bytes decompressed, chunk says " + std::to_string(uncompressed_size);
-      ok = false;
-    }
-    return ok;
+  // lz4
+  LZ4F_dctx* d = nullptr;
+  if (LZ4F_isError(LZ4F_createDecompressionContext(&d, LZ4F_VERSION))) {
+    *what = "lz4: no decompression context";
+    return false;
   }
-  *what = "unsupported chunk compression '" + compression + "'";
-  return false;
+  std::size_t src_left = n, dst_done = 0;
+  const uint8_t* src = in;
+  bool ok = true;
+  while (src_left > 0) {
+    std::size_t dst_n = out.size() - dst_done, src_n = src_left;
+    std::size_t r = LZ4F_decompress(d, out.data() + dst_done, &dst_n, src, &src_n, nullptr);
+    if (LZ4F_isError(r)) {
+      *what = std::string("lz4: ") + LZ4F_getErrorName(r);
+      ok = false;
+      break;
+    }
+    dst_done += dst_n;
+    src += src_n;
+    src_left -= src_n;
+    if (r == 0) break;  // frame complete
+    if (src_n == 0 && dst_n == 0) {
+      *what = "lz4: truncated frame";
+      ok = false;
+      break;
+    }
+  }
+  LZ4F_freeDecompressionContext(d);
+  if (ok && dst_done != uncompressed_size) {
+    *what = "lz4: " + std::to_string(dst_done) + " bytes decompressed, chunk says " + std::to_string(uncompressed_size);
+    ok = false;
+  }
+  return ok;
 }
 
 }  // namespace detail

@@ -1,11 +1,10 @@
 #pragma once
 // Inputs from another process may carry anything its writer put there: a consumer that
-// acts on a value (guidance, fusion) checks it first. A rejected sample is counted as
-// dropped and never acted on (issue 16: malformed samples).
+// acts on a value (guidance, fusion) checks it first, and hands what fails to
+// Context::reject_input (issue 16: malformed samples).
 #include <cmath>
-#include <cstdint>
+#include <cstddef>
 #include <initializer_list>
-#include <string>
 
 namespace dockline {
 
@@ -20,15 +19,5 @@ inline bool all_finite(const double* v, std::size_t n) {
     if (!std::isfinite(v[i])) return false;
   return true;
 }
-
-// Says whether a rejection is worth a log line: the first one and every 100th after it.
-class RejectLog {
- public:
-  bool should_log() { return n_++ % 100 == 0; }
-  uint64_t count() const { return n_; }
-
- private:
-  uint64_t n_ = 0;
-};
 
 }  // namespace dockline
