@@ -38,7 +38,7 @@ launch:
         # (as its GigE camera does); idle until a driver connects.
         oculus_listen: "127.0.0.1"
         # Every process of this launch answers each lockstep round (container names).
-        lockstep_processes: "[sim, sim_camera, sonar, camera, navigation, dock]"
+        lockstep_processes: "[sim, sim_camera, sonar, camera, navigation, safety, dock]"
   - include:
       file: vehicle.launch.yaml
       args:

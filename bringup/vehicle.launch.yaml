@@ -1,8 +1,10 @@
 # The vehicle computer: sensors, perception, fusion, EM locator and guidance.
-# Three processes, grouped so that the big samples never cross a process boundary:
+# Four processes, grouped so that the big samples never cross a process boundary:
 #   sonar      sonar driver + sonar detector   (pings stay in-process)
 #   camera     camera driver + camera detector (9 MB frames stay in-process)
 #   navigation fusion + EM locator + guidance  (small messages only)
+#   safety     the safety supervisor, alone: whatever ends another process, it goes on
+#              watching, and it steers the controller itself to surface or stop
 # The same file runs at sea and in SIL (bringup/sim.launch.yaml sets sonar_backend:=sim,
 # sim_time:=true and the simulated camera's address).
 #   dockline launch bringup/vehicle.launch.yaml camera:=192.168.10.20 sonar_backend:=... 'last_known_dock:=[N, E, D]' dock_depth:=D
@@ -67,3 +69,10 @@ launch:
           name: guidance
           params_file: ../config/guidance.yaml
           params: {last_known_dock: $(var last_known_dock), autostart: $(var autostart)}
+  - container:
+      name: safety
+      namespace: $(var vehicle_ns)
+      sim_time: $(var sim_time)
+      respawn: true
+      components:
+        - {type: safety::Supervisor, name: safety_supervisor}

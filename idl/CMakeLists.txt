@@ -24,6 +24,7 @@ set(DOCKLINE_MSGS_IDL
   dockline_msgs/perception.idl
   dockline_msgs/guidance.idl
   dockline_msgs/dock.idl
+  dockline_msgs/safety.idl
   dockline_msgs/sim.idl)
 list(TRANSFORM DOCKLINE_MSGS_IDL PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ OUTPUT_VARIABLE _idl_files)
 

@@ -46,6 +46,8 @@ target_link_libraries(unit_oculus PRIVATE dockline_oculus)
 # Hostile input for the parsers (issue 16): launch, scenario, MCAP, Oculus.
 dockline_test(unit_fuzz unit/test_fuzz.cpp)
 target_link_libraries(unit_fuzz PRIVATE dockline_oculus dockline_recorder dockline_sim)
+dockline_test(unit_safety unit/test_safety.cpp)
+target_link_libraries(unit_safety PRIVATE dockline_safety)
 dockline_test(unit_fls_detector unit/test_fls_detector.cpp)
 target_link_libraries(unit_fls_detector PRIVATE dockline_sonar_detector)
 dockline_test(int_pubsub integration/test_pubsub.cpp)

@@ -14,6 +14,7 @@ add_executable(dockline
   cli/cmd_scenario.cpp
   cli/cmd_mission.cpp
   cli/cmd_montecarlo.cpp
+  cli/cmd_faults.cpp
   cli/plot_trajectory.cpp
   cli/cmd_plot.cpp
   cli/cmd_record.cpp

@@ -24,7 +24,7 @@ launch:
         speed: $(var speed)
         vehicle_ns: $(var vehicle_ns)
         camera_render_rate: $(var camera_rate)
-        lockstep_processes: "[sim, sim_camera, sonar, camera, navigation]"
+        lockstep_processes: "[sim, sim_camera, sonar, camera, navigation, safety]"
   - include:
       file: ../../bringup/vehicle.launch.yaml
       args: {sim_time: "true", scenario: $(var scenario), camera_fps: $(var camera_fps), camera_trigger: $(var camera_trigger), camera_trigger_rate: $(var camera_rate), camera_packet_size: "16384", vehicle_ns: $(var vehicle_ns), use_roi: $(var use_roi), dock_depth: $(var dock_depth), last_known_dock: $(var last_known_dock)}

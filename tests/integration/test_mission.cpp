@@ -15,11 +15,14 @@
 #include <opencv2/imgcodecs.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include "../../tools/cli/fault.hpp"            // header-only: fault specs and outcomes, tested in-process
 #include "../../tools/cli/mission_verdict.hpp"  // header-only: the verdict's rules, tested in-process
 #include "test_support.hpp"
 
 using namespace dockline::testing;
+using dockline::cli::fault_outcome;
 using dockline::cli::mission_verdict;
+using dockline::cli::parse_fault;
 
 namespace {
 // The last line of `out` that starts with `prefix`, and its key=value words.
@@ -79,7 +82,8 @@ TEST_CASE("a short SIL mission docks: guidance and the truth agree, gently, with
   const std::string line = last_line_starting(c.output(), "mission result=");
   // One line, its fields in this order.
   CHECK_THAT(line, Catch::Matches("mission result=\\S+ guidance=\\S+ truth=\\S+ time_s=\\S+ final_offset_m=\\S+ "
-                                  "contact_speed_mps=\\S+ max_contact_speed_mps=\\S+ retries=\\d+ wall_s=\\S+"));
+                                  "contact_speed_mps=\\S+ max_contact_speed_mps=\\S+ retries=\\d+ safety=\\S+ surfaced=\\d "
+                                  "truth_depth_m=\\S+ wall_s=\\S+"));
   auto kv = values_of(line);
   REQUIRE(kv.count("result"));
   CHECK(kv["result"] == "docked");
@@ -89,6 +93,9 @@ TEST_CASE("a short SIL mission docks: guidance and the truth agree, gently, with
   CHECK(std::stod(kv["max_contact_speed_mps"]) <= 0.15);  // no hard contact anywhere
   CHECK(std::stod(kv["contact_speed_mps"]) <= std::stod(kv["max_contact_speed_mps"]));
   CHECK(std::stod(kv["wall_s"]) > 0);
+  // The safety supervisor watched the whole mission and never had to act.
+  CHECK(kv["safety"] == "ok");
+  CHECK(kv["surfaced"] == "0");
   // The report shows the belief beside the truth.
   CHECK_THAT(c.output(), Catch::Contains("mission: briefing: dock believed at") && Catch::Contains("truly at") &&
                              Catch::Contains("mission: estimate: fused dock estimate at the latch") &&
@@ -233,4 +240,80 @@ TEST_CASE("guidance graph draws the state machine as PNG and as Graphviz text", 
   std::ifstream f(dir.path() + "/g.dot");
   std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   CHECK_THAT(text, Catch::Contains("TRACK_EM -> MISSION_COMPLETE"));
+}
+
+TEST_CASE("a stuck guidance cannot hold the vehicle down: the safety supervisor surfaces it itself",
+          "[mission][sil][safety]") {
+  CameraLock camera;
+  TempDir dir;
+  const std::string report = dir.path() + "/report";
+  // The navigation process (fusion, EM locator, guidance) stopped 20 s in, for good: in
+  // lockstep the world waits for it until its deadline, then goes on without it.
+  Child c({dockline_bin(), "mission", "run", "--scenario", source_dir() + "/tests/data/mission_short.yaml", "--report",
+           report, "--timeout", "600", "--fault", "hang:/vehicle/guidance@20+600"});
+  c.wait_exit(700);
+  INFO(c.output());
+  const auto kv = values_of(last_line_starting(c.output(), "mission result="));
+  REQUIRE(kv.count("safety"));
+  CHECK(kv.at("safety") == "abort_and_surface");
+  CHECK(kv.at("surfaced") == "1");
+  CHECK(kv.at("result") != "docked");
+  CHECK(std::stod(kv.at("truth_depth_m")) < 0.5);  // the truth agrees: at the surface
+  CHECK_THAT(c.output(), Catch::Contains("mission: fault: hang:/vehicle/guidance@20+600: SIGSTOP to /vehicle/guidance's process") &&
+                             Catch::Contains("component: /vehicle/guidance silent for"));
+  YAML::Node j = YAML::LoadFile(report + "/metrics.json");
+  CHECK(j["safety"].as<std::string>() == "abort_and_surface");
+  CHECK(fault_outcome(kv.at("result"), kv.at("guidance"), kv.at("safety"), true, std::stod(kv.at("truth_depth_m")),
+                      j["hard_contacts"].as<int>())
+            .outcome == "safe");
+}
+
+TEST_CASE("water in the vehicle's battery compartment: guidance aborts and the vehicle surfaces", "[mission][sil][safety]") {
+  CameraLock camera;
+  TempDir dir;
+  Child c({dockline_bin(), "mission", "run", "--scenario", source_dir() + "/tests/data/mission_short.yaml", "--report",
+           dir.path() + "/report", "--timeout", "600", "--fault", "param:/sim/world:vehicle_leaks=[battery]@15"});
+  c.wait_exit(700);
+  INFO(c.output());
+  const auto kv = values_of(last_line_starting(c.output(), "mission result="));
+  REQUIRE(kv.count("safety"));
+  CHECK(kv.at("safety") == "emergency_surface");
+  CHECK(kv.at("guidance") == "ABORTED");  // the supervisor's ABORT reached it
+  CHECK(kv.at("result") == "aborted");
+  CHECK(kv.at("surfaced") == "1");
+  CHECK(std::stod(kv.at("truth_depth_m")) < 0.5);
+  CHECK_THAT(c.output(), Catch::Contains("water_leak: water in battery"));
+}
+
+TEST_CASE("fault specs: what, where and when, with clear errors", "[mission][safety]") {
+  auto k = parse_fault("kill:/vehicle/guidance@63.5");
+  CHECK(k.kind == "kill");
+  CHECK(k.node == "/vehicle/guidance");
+  CHECK(k.at_s == 63.5);
+  auto h = parse_fault("hang:/sim/camera@40+25");
+  CHECK(h.kind == "hang");
+  CHECK(h.for_s == 25);
+  auto p = parse_fault("param:/vehicle/sonar_driver:sim.silent=true|false@30+20");
+  CHECK(p.node == "/vehicle/sonar_driver");
+  CHECK(p.name == "sim.silent");
+  CHECK(p.value == "true");
+  CHECK(p.restore == "false");
+  CHECK(p.for_s == 20);
+  for (const char* bad : {"kill:/vehicle/guidance", "hang:/sim/camera@40", "kill:guidance@3", "kill:/a@3+4", "boom:/a@3",
+                          "param:/sim/world:nav_fault=frozen@3+5", "param:/sim/world@3", "kill:/a@-1", "kill:/a@x"}) {
+    INFO(bad);
+    CHECK_THROWS_WITH(parse_fault(bad), Catch::Contains(std::string("--fault '") + bad + "'"));
+  }
+}
+
+TEST_CASE("a fault run is docked, safe or unsafe: the software's account with the truth beside it", "[mission][safety]") {
+  CHECK(fault_outcome("docked", "RECOVERED", "ok", false, 0.4, 0).outcome == "docked");
+  CHECK(fault_outcome("aborted", "ABORTED", "abort_mission", false, 1.5, 0).outcome == "safe");
+  CHECK(fault_outcome("failed", "FLS_DETECT", "abort_and_surface", true, 0.1, 0).outcome == "safe");
+  // Believed surfaced, but the truth has it deep: unsafe.
+  CHECK(fault_outcome("failed", "FLS_DETECT", "abort_and_surface", true, 3.0, 0).outcome == "unsafe");
+  // Still manoeuvring when the scenario ended, with no safe state: unsafe.
+  CHECK(fault_outcome("failed", "BULB_DETECT", "ok", false, 3.0, 0).outcome == "unsafe");
+  // A hard contact is never safe, docked or not.
+  CHECK(fault_outcome("docked", "RECOVERED", "ok", false, 0.4, 1).outcome == "unsafe");
 }

@@ -108,6 +108,47 @@ TEST_CASE("a higher-priority request wins over a lower one", "[sim][world]") {
   CHECK(w.vehicle().p.z() < 1.0);
 }
 
+TEST_CASE("the controller releases its thrusters when the safety supervisor falls silent", "[sim][world][safety]") {
+  // Guidance holds the vehicle at 4 m; the supervisor is heard for 20 s, then dies.
+  World w(calm());
+  w.set_supervisor_timeout(3.0);
+  Setpoint hold;
+  hold.value = {-10, 5, 4, 0};  // clear of the dock
+  for (int i = 0; i < 2000; ++i) {
+    if (i % 10 == 0) w.set_setpoint(hold);
+    if (i % 50 == 0) w.supervisor_heard();
+    w.step(0.01);
+  }
+  CHECK_FALSE(w.supervisor_lost());
+  CHECK(std::abs(w.vehicle().p.z() - 4.0) < 0.2);
+  for (int i = 0; i < 40000; ++i) {
+    if (i % 10 == 0) w.set_setpoint(hold);  // guidance still asks to stay down
+    w.step(0.01);
+  }
+  CHECK(w.supervisor_lost());
+  CHECK(w.vehicle().p.z() < 1.0);  // buoyancy alone took it up, against guidance's request
+  // The supervisor back: the controller obeys again.
+  for (int i = 0; i < 9000; ++i) {
+    if (i % 10 == 0) w.set_setpoint(hold), w.supervisor_heard();
+    w.step(0.01);
+  }
+  CHECK_FALSE(w.supervisor_lost());
+  CHECK(std::abs(w.vehicle().p.z() - 4.0) < 0.3);
+}
+
+TEST_CASE("a controller that never heard a supervisor is not held to one", "[sim][world][safety]") {
+  World w(calm());
+  w.set_supervisor_timeout(3.0);
+  Setpoint hold;
+  hold.value = {-10, 5, 4, 0};  // clear of the dock
+  for (int i = 0; i < 6000; ++i) {
+    if (i % 10 == 0) w.set_setpoint(hold);
+    w.step(0.01);
+  }
+  CHECK_FALSE(w.supervisor_lost());
+  CHECK(std::abs(w.vehicle().p.z() - 4.0) < 0.2);
+}
+
 TEST_CASE("waves heave the platform with the significant height asked for", "[sim][world]") {
   Scenario s = calm();
   s.wave_hs = 1.0;

@@ -5,6 +5,7 @@
 // position (sim::operator_briefing: off the truth by errors drawn from the seed), starts
 // the mission over DDS, watches it against the ground truth and writes a report. The
 // verdict (mission_verdict.hpp) needs the guidance's own conclusion and the truth to agree.
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -15,6 +16,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <random>
@@ -34,6 +36,7 @@
 #include "dockline/sim/briefing.hpp"
 #include "dockline/sim/scenario.hpp"
 #include "dockline/topics.hpp"
+#include "fault.hpp"
 #include "mission.hpp"
 #include "mission_verdict.hpp"
 #include "plot_trajectory.hpp"
@@ -74,6 +77,7 @@ struct MissionOptions {
   // Oculus backend over TCP to the simulator's Oculus server, sim::OculusServer).
   std::string sonar = "sim";
   bool hardware_roi = true;  // the camera driver moves the camera's window to fusion's ROI
+  std::optional<Fault> fault;  // one fault injected during the run (fault.hpp)
 };
 
 }  // namespace
@@ -184,6 +188,19 @@ class MissionWatch {
   // at the latch (the lift moves the component afterwards).
   std::optional<Eigen::Vector3d> estimate, estimate_truth;
   std::optional<Eigen::Vector3d> nav_error;  // the vehicle's navigation minus the truth, then
+  // The safety supervisor's account (safety/status): its level, why, and whether it
+  // believes the vehicle surfaced.
+  int safety_level = -1;
+  std::string safety = "-", safety_reason;
+  bool surfaced = false;
+  double surfaced_stamp = INFINITY;  // [s] simulated: the first status that said surfaced
+  // The truth also after the mission's end (a vehicle surfacing after an abort): the
+  // latest stamp, and every sample's depth, so that the depth at the decision is the
+  // same whenever the watcher looked.
+  double clock_t = 0;
+  std::vector<std::pair<double, double>> depth_rows;  // stamp, vehicle depth
+  double decided_t = NAN;  // [s] simulated: when the run was decided (mission_decided)
+  std::map<std::string, int> pids;  // component -> the pid of its process (heartbeats)
 
   MissionWatch(Executor& exec, std::string title)
       : s_status_(topic_in(kVehicleNs, topics::kMissionStatus), topics::kMissionStatus.qos, exec,
@@ -206,6 +223,22 @@ class MissionWatch {
                  if (std::isfinite(true_dock.x())) estimate_truth = true_dock;
                  if (nav_ && truth_vehicle_) nav_error = *nav_ - *truth_vehicle_;
                }),
+        s_safety_(topic_in(kVehicleNs, topics::kSafetyStatus), topics::kSafetyStatus.qos, exec,
+                  [this](const MsgPtr<m::SafetyStatus>& s) {
+                    std::lock_guard lk(mu);
+                    safety_level = s->level;
+                    safety = std::string(get_string(s->level_name));
+                    safety_reason = std::string(get_string(s->reason));
+                    surfaced = s->surfaced;
+                    if (surfaced && safety_level >= dockline_msgs_msg_dds__SafetyStatus__LEVEL_ABORT_AND_SURFACE &&
+                        std::isinf(surfaced_stamp))
+                      surfaced_stamp = static_cast<double>(s->header.stamp_ns) * 1e-9;
+                  }),
+        s_hb_(topics::kHeartbeat.name, topics::kHeartbeatReaderQos, exec,
+              [this](const MsgPtr<m::Heartbeat>& h) {
+                std::lock_guard lk(mu);
+                pids[std::string(get_string(h->node))] = h->pid;
+              }),
         s_nav_(topic_in(kVehicleNs, topics::kNavState), topics::kNavState.qos, exec, [this](const MsgPtr<m::NavState>& n) {
           std::lock_guard lk(mu);
           Eigen::Vector3d p(n->north, n->east, n->depth);
@@ -241,6 +274,8 @@ class MissionWatch {
   void on_truth(const m::GroundTruth& g) {
     const double plate_z = 0.115, magnet_z = 0.25;  // vehicle latch plate above its origin, magnet below the centre
     std::lock_guard lk(mu);
+    clock_t = std::max(clock_t, static_cast<double>(g.header.stamp_ns) * 1e-9);
+    depth_rows.emplace_back(static_cast<double>(g.header.stamp_ns) * 1e-9, g.vehicle_position[2]);
     if (static_cast<double>(g.header.stamp_ns) * 1e-9 > end_stamp) return;
     sim_t = static_cast<double>(g.header.stamp_ns) * 1e-9;
     Eigen::Vector3d v(g.vehicle_position[0], g.vehicle_position[1], g.vehicle_position[2]);
@@ -288,6 +323,8 @@ class MissionWatch {
   Subscription<m::GroundTruth> s_truth_;
   Subscription<m::DockFix> s_fix_;
   Subscription<m::DockEstimate> s_est_;
+  Subscription<m::SafetyStatus> s_safety_;
+  Subscription<m::Heartbeat> s_hb_;
   Subscription<m::NavState> s_nav_;
 };
 
@@ -335,13 +372,108 @@ class StartCommand {
   double last_send_ = -1, start_t_ = NAN;
 };
 
+// The run's fault (fault.hpp), injected when the simulated time reaches it. Only a process
+// of this launch is signalled: the heartbeat's pid must be a child of our launcher.
+class FaultInjector {
+ public:
+  FaultInjector(std::optional<Fault> f, pid_t launcher, std::string report)
+      : f_(std::move(f)), launcher_(launcher), report_(std::move(report)) {}
+  // One step, with `w` locked.
+  void step(MissionWatch& w, double wall) {
+    if (!f_ || done_) return;
+    const double t = std::max(w.sim_t, w.clock_t);
+    if (!injected_) {
+      if (t < f_->at_s) return;
+      injected_ = true;
+      at_sim_ = t;
+      if (f_->kind == "param") {
+        set_param(f_->value);
+        text_ = f_->node + " " + f_->name + " := " + f_->value + " at " + fmt("%.1f", t) + " s";
+        if (!f_->restores) done_ = true;
+        return;
+      }
+      auto it = w.pids.find(f_->node);
+      if (it == w.pids.end()) return fail("no heartbeat of " + f_->node + " yet");
+      pid_ = it->second;
+      if (parent_of(pid_) != launcher_) return fail("pid " + std::to_string(pid_) + " of " + f_->node + " is not a process of this launch");
+      if (f_->kind == "kill") {
+        ::kill(pid_, SIGKILL);
+        text_ = "SIGKILL to " + f_->node + "'s process (pid " + std::to_string(pid_) + ") at " + fmt("%.1f", t) + " s";
+        done_ = true;
+      } else {
+        ::kill(pid_, SIGSTOP);
+        until_wall_ = wall + f_->for_s;
+        text_ = "SIGSTOP to " + f_->node + "'s process (pid " + std::to_string(pid_) + ") at " + fmt("%.1f", t) + " s for " +
+                fmt("%.0f", f_->for_s) + " s wall";
+      }
+      return;
+    }
+    if (f_->kind == "hang" && wall >= until_wall_) {
+      ::kill(pid_, SIGCONT);
+      done_ = true;
+    } else if (f_->kind == "param" && t >= at_sim_ + f_->for_s) {
+      set_param(f_->restore);
+      text_ += ", back to " + f_->restore + " at " + fmt("%.1f", t) + " s";
+      done_ = true;
+    }
+  }
+  // At the end: a stopped process goes on (so that the launcher can stop it); the
+  // parameter setters are reaped.
+  void finish() {
+    if (f_ && f_->kind == "hang" && injected_ && !done_ && pid_ > 0) ::kill(pid_, SIGCONT);
+    for (pid_t p : setters_) bringup::stop_child(p, SIGTERM, 5);
+  }
+  const std::string& text() const { return text_; }
+
+ private:
+  void fail(const std::string& why) {
+    text_ = "not injected: " + why;
+    done_ = true;
+  }
+  void set_param(const std::string& v) {
+    setters_.push_back(spawn_logged({self_exe(), "param", "set", f_->node, f_->name, v},
+                                    report_ + "/fault_param_" + std::to_string(setters_.size()) + ".log"));
+  }
+  static pid_t parent_of(pid_t pid) {
+    std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+    std::string line;
+    std::getline(in, line);
+    const auto close = line.rfind(')');  // the command name may hold spaces
+    if (close == std::string::npos) return -1;
+    std::istringstream rest(line.substr(close + 2));
+    char state;
+    pid_t ppid = -1;
+    rest >> state >> ppid;
+    return ppid;
+  }
+  std::optional<Fault> f_;
+  pid_t launcher_;
+  std::string report_, text_;
+  bool injected_ = false, done_ = false;
+  pid_t pid_ = 0;
+  double until_wall_ = 0, at_sim_ = 0;
+  std::vector<pid_t> setters_;
+};
+
 // Whether the run is over, with `w` locked: the guidance ended it (aborted, failed,
 // recovered), it stayed latched without being lifted for 60 s, or time ran out. The
 // verdict comes later (collect_result), from the guidance's final state and the truth.
 bool mission_decided(MissionWatch& w, double duration_s, double& latched_since, MissionResult& r) {
   const auto s = static_cast<State>(w.state);
+  // The safety supervisor took the vehicle to the surface: over when it believes it there
+  // (whatever guidance says, or cannot say because it is dead), or 120 s after guidance
+  // concluded.
+  const bool surfacing = w.safety_level >= dockline_msgs_msg_dds__SafetyStatus__LEVEL_ABORT_AND_SURFACE;
+  if (surfacing && std::isfinite(w.surfaced_stamp)) {
+    r.reason = "safety " + w.safety + ": surfaced (" + w.safety_reason + ")";
+    w.end_stamp = std::min(w.end_stamp, w.surfaced_stamp);
+    w.decided_t = w.surfaced_stamp;
+    return true;
+  }
   if (s == State::Aborted || s == State::Failed || s == State::Recovered) {
+    if (surfacing && w.clock_t - w.end_stamp < 120 && w.clock_t < duration_s - 0.5) return false;
     r.reason = w.reason;
+    w.decided_t = surfacing ? std::min(w.end_stamp + 120, duration_s - 0.5) : w.end_stamp;
     return true;
   }
   if (s == State::Latched && std::isnan(latched_since)) latched_since = w.sim_t;
@@ -349,11 +481,13 @@ bool mission_decided(MissionWatch& w, double duration_s, double& latched_since, 
   if (!std::isnan(latched_since) && w.sim_t - latched_since > 60) {
     r.reason = "latched; not lifted to the platform within 60 s";
     w.end_stamp = std::min(w.end_stamp, latched_since + 60);
+    w.decided_t = w.end_stamp;
     return true;
   }
-  if (w.sim_t >= duration_s - 0.5) {
+  if (std::max(w.sim_t, w.clock_t) >= duration_s - 0.5) {
     r.reason = "scenario duration reached in " + w.state_name;
     w.end_stamp = std::min(w.end_stamp, duration_s - 0.5);
+    w.decided_t = w.end_stamp;
     return true;
   }
   return false;
@@ -363,7 +497,7 @@ bool mission_decided(MissionWatch& w, double duration_s, double& latched_since, 
 // itself, the user interrupts or the wall-time limit passes. Returns the launcher's
 // exit code when it ended by itself.
 std::optional<int> monitor_mission(const MissionOptions& o, const MissionSetup& s, pid_t launcher, MissionWatch& w,
-                                   StartCommand& start, MissionResult& r) {
+                                   StartCommand& start, FaultInjector& fault, MissionResult& r) {
   const auto wall0 = std::chrono::steady_clock::now();
   auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(); };
   // Lockstep runs at least at real time here; open loop at `speed`.
@@ -388,6 +522,7 @@ std::optional<int> monitor_mission(const MissionOptions& o, const MissionSetup& 
       r.reason = *refused;
       break;
     }
+    fault.step(w, wall());
     if (!o.quiet && wall() - last_print >= (tty ? 0.5 : 5.0)) {
       last_print = wall();
       std::fprintf(stderr, "%s[%-16s] sim %6.1f s  distance to dock %6.2f m  retries %d%s", tty ? "\r" : "",
@@ -432,6 +567,13 @@ void collect_result(MissionWatch& w, const StartCommand& start, const std::strin
   r.guidance = w.state >= 0 && w.state < guidance::kStateCount ? guidance::state_name(static_cast<State>(w.state))
                                                                 : w.state_name;
   r.truth = w.truth_latched ? "latched" : "free";
+  r.safety = w.safety;
+  r.safety_reason = w.safety_reason;
+  r.surfaced = w.surfaced;
+  // The truth's depth when the run was decided (else the latest seen).
+  const double at = std::isnan(w.decided_t) ? w.clock_t : w.decided_t;
+  for (auto& [stamp, depth] : w.depth_rows)
+    if (stamp <= at + 1e-9) r.truth_depth_m = depth;
   const MissionVerdict v = mission_verdict({r.guidance, w.truth_latched, w.max_contact});
   r.result = v.result;
   r.why = v.why;
@@ -485,6 +627,10 @@ std::vector<std::string> report_lines(const MissionResult& r, const MissionSetup
   l.push_back(t);
   l.push_back("mission: guidance: ended in " + r.guidance + " after " + std::to_string(r.retries) + " retries (" +
               (r.reason.empty() ? std::string("no reason given") : r.reason) + ")");
+  l.push_back("mission: safety: supervisor at " + r.safety + (r.safety_reason.empty() ? "" : " (" + r.safety_reason + ")") +
+              (r.surfaced ? ", believes the vehicle surfaced" : "") + "; the truth has the vehicle at " +
+              fmt("%.2f", r.truth_depth_m) + " m depth at the end");
+  if (!r.fault.empty()) l.push_back("mission: fault: " + r.fault);
   l.push_back("mission: verdict: " + r.result + ": " + r.why);
   return l;
 }
@@ -523,6 +669,11 @@ void write_metrics(const MissionResult& r, const MissionSetup& s, const BeliefAn
   vec("final_estimate_truth", bt.estimate_truth);
   num("final_estimate_error_m", bt.estimate && bt.estimate_truth ? (*bt.estimate - *bt.estimate_truth).norm() : NAN);
   num("final_nav_error_m", bt.nav_error ? bt.nav_error->norm() : NAN);
+  json_string(j, "safety", r.safety);
+  json_string(j, "safety_reason", r.safety_reason);
+  j << YAML::Key << "surfaced" << YAML::Value << r.surfaced;
+  num("truth_depth_m", r.truth_depth_m);
+  json_string(j, "fault", r.fault);
   num("wall_s", r.wall_s);
   json_string(j, "scenario", s.scenario);
   j << YAML::Key << "seed" << YAML::Value << s.sc.seed;
@@ -533,9 +684,9 @@ void write_metrics(const MissionResult& r, const MissionSetup& s, const BeliefAn
 void print_result(const MissionResult& r) {
   std::printf(
       "mission result=%s guidance=%s truth=%s time_s=%.1f final_offset_m=%.3f contact_speed_mps=%.3f "
-      "max_contact_speed_mps=%.3f retries=%d wall_s=%.1f\n",
+      "max_contact_speed_mps=%.3f retries=%d safety=%s surfaced=%d truth_depth_m=%.2f wall_s=%.1f\n",
       r.result.c_str(), r.guidance.c_str(), r.truth.c_str(), r.time_s, r.final_offset_m, r.contact_speed_mps,
-      r.max_contact_speed_mps, r.retries, r.wall_s);
+      r.max_contact_speed_mps, r.retries, r.safety.c_str(), r.surfaced ? 1 : 0, r.truth_depth_m, r.wall_s);
   std::fflush(stdout);
 }
 
@@ -557,6 +708,9 @@ MissionResult parse_result(const std::string& line) {
     else if (k == "contact_speed_mps") r.contact_speed_mps = num();
     else if (k == "max_contact_speed_mps") r.max_contact_speed_mps = num();
     else if (k == "retries") r.retries = static_cast<int>(num());
+    else if (k == "safety") r.safety = v;
+    else if (k == "surfaced") r.surfaced = v == "1";
+    else if (k == "truth_depth_m") r.truth_depth_m = num();
     else if (k == "wall_s") r.wall_s = num();
   }
   return r;
@@ -591,7 +745,10 @@ MissionResult run_mission(const MissionOptions& o) {
   const pid_t launcher = spawn_logged(s.launch_argv, s.log);
   MissionResult r;
   auto prev_sigint = std::signal(SIGINT, [](int) { g_interrupted = true; });
-  const std::optional<int> launcher_exit = monitor_mission(o, s, launcher, watch, start, r);
+  FaultInjector fault(o.fault, launcher, s.report);
+  const std::optional<int> launcher_exit = monitor_mission(o, s, launcher, watch, start, fault, r);
+  fault.finish();
+  r.fault = o.fault ? o.fault->spec + ": " + (fault.text().empty() ? std::string("not reached") : fault.text()) : "";
   std::signal(SIGINT, prev_sigint);
   exec.stop();
   if (launcher_exit) {
@@ -614,7 +771,7 @@ int mission_run(Args& a) {
   o.scenario = a.option("--scenario").value_or("");
   if (o.scenario.empty())
     throw Error("usage: dockline mission run --scenario FILE [--seed N] [--open-loop] [--speed X] [--sonar sim|oculus] "
-                "[--full-frames] [--report DIR] [--dry-run]");
+                "[--full-frames] [--fault SPEC] [--report DIR] [--dry-run]");
   if (auto s = a.option("--seed")) o.seed = static_cast<uint64_t>(std::stoull(*s));
   o.lockstep = !a.flag("--open-loop");
   o.speed = a.number("--speed", o.lockstep ? 0.0 : 2.0, 0, 100);
@@ -625,6 +782,7 @@ int mission_run(Args& a) {
   o.dry_run = a.flag("--dry-run");
   o.sonar = a.option("--sonar").value_or("sim");
   o.hardware_roi = !a.flag("--full-frames");
+  if (auto f = a.option("--fault")) o.fault = parse_fault(*f);
   if (o.sonar != "sim" && o.sonar != "oculus") throw Error("--sonar: '" + o.sonar + "' is not a sonar backend of the SIL (sim or oculus)");
   a.no_more_options();
   MissionResult r = run_mission(o);
@@ -641,8 +799,10 @@ int cmd_mission(Args a) {
   if (what == "run") return mission_run(a);
   if (what == "montecarlo") return mission_montecarlo(a);
   if (what == "merge") return mission_merge(a);
+  if (what == "faults") return mission_faults(a);
   throw Error("usage: dockline mission run --scenario FILE [--seed N] [--open-loop] [--speed X] [--report DIR] [--dry-run]\n"
               "       dockline mission montecarlo --scenario FILE --runs N --seed S [--jobs J] [--shard K/N]\n"
+              "       dockline mission faults --scenario FILE --runs N --seed S [--jobs J]\n"
               "                                   [--open-loop] [--speed X] [--report DIR] [--rerun SEED] [--dry-run]\n"
               "       dockline mission merge DIR... [--report OUT]");
 }

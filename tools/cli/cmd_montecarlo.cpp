@@ -479,6 +479,60 @@ int rerun(const std::string& scenario, const sim::Scenario& sc, uint64_t seed, c
 
 }  // namespace
 
+void check_side_by_side(int jobs, bool dry_run) {
+  // Jobs run side by side only in network namespaces of their own (each has its own
+  // loopback, so each simulated camera can serve on 127.0.0.1 and DDS never mixes).
+  if (jobs <= 1 || dry_run) return;
+  bringup::SpawnOptions so;
+  so.argv = {"/bin/sh", "-c", "command -v unshare >/dev/null && command -v ip >/dev/null"};
+  if (geteuid() != 0 || bringup::wait_child(bringup::spawn(so).pid) != 0)
+    throw Error("--jobs > 1 runs each mission in its own network namespace: needs root, unshare and ip");
+}
+
+std::vector<size_t> run_missions(const MissionPool& p) {
+  const bool netns = p.jobs > 1;
+  struct Job {
+    size_t i;
+    pid_t pid;
+  };
+  auto launch = [&](size_t i) {
+    std::vector<std::string> cmd = p.argv(i);
+    if (netns) {
+      std::string line = "ip link set lo up && exec";
+      for (auto& c : cmd) line += " '" + c + "'";
+      cmd = {"/usr/bin/unshare", "--net", "/bin/sh", "-c", line};
+    }
+    return Job{i, spawn_logged(cmd, p.log(i))};
+  };
+  const bool tty = isatty(2);
+  size_t next = 0, finished = 0;
+  std::vector<Job> running;
+  auto prev = std::signal(SIGINT, [](int) { g_interrupted = true; });
+  while (finished < p.count && !g_interrupted) {
+    while (running.size() < static_cast<size_t>(p.jobs) && next < p.count) running.push_back(launch(next++));
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    for (auto it = running.begin(); it != running.end();) {
+      const std::optional<int> code = bringup::child_exited(it->pid);
+      if (!code) {
+        ++it;
+        continue;
+      }
+      ++finished;
+      p.done(it->i, *code, finished);
+      it = running.erase(it);
+    }
+    if (tty && p.progress) p.progress(finished);
+  }
+  if (tty) std::fputc('\n', stderr);
+  std::vector<size_t> stopped;
+  for (auto& j : running) {
+    bringup::stop_child(j.pid, SIGINT, 25);
+    stopped.push_back(j.i);
+  }
+  std::signal(SIGINT, prev);
+  return stopped;
+}
+
 int mission_montecarlo(Args& a) {
   const auto wall0 = std::chrono::steady_clock::now();
   const std::string usage =
@@ -505,16 +559,7 @@ int mission_montecarlo(Args& a) {
   fs::create_directories(out);
   if (rerun_seed) return rerun(info.scenario, sc, *rerun_seed, out, info, info.dry_run);
 
-  // Jobs run side by side only in network namespaces of their own (each has its own
-  // loopback, so each simulated camera can serve on 127.0.0.1 and DDS never mixes).
-  const bool netns = info.jobs > 1 && !info.dry_run;
-  auto have_tools = [] {
-    bringup::SpawnOptions so;
-    so.argv = {"/bin/sh", "-c", "command -v unshare >/dev/null && command -v ip >/dev/null"};
-    return bringup::wait_child(bringup::spawn(so).pid) == 0;
-  };
-  if (netns && (geteuid() != 0 || !have_tools()))
-    throw Error("--jobs > 1 runs each mission in its own network namespace: needs root, unshare and ip");
+  check_side_by_side(info.jobs, info.dry_run);
   std::vector<Row> rows;
   for (int k = 0; k < info.runs; ++k)
     if (!info.shard || k % info.shard->second == info.shard->first)
@@ -536,62 +581,38 @@ int mission_montecarlo(Args& a) {
                info.scenario.c_str(), static_cast<unsigned long long>(info.seed), out.c_str());
   for (auto& w : rows) w.cause = "not run (the campaign was interrupted)";
   write_table(out, rows);  // the conditions, before the first run ends
-  const std::string exe = self_exe();
-  struct Job {
-    Row* row;
-    pid_t pid;
-  };
   auto dir_of = [&](const Row& w) { return out + "/run_" + std::to_string(w.k); };
-  auto launch = [&](Row& w) {
-    std::vector<std::string> cmd = {exe, "mission", "run", "--scenario", dir_of(w) + "/scenario.yaml", "--report",
-                                    dir_of(w), "--quiet"};
-    for (auto& x : pace_args(info)) cmd.push_back(x);
-    if (netns) {
-      std::string line = "ip link set lo up && exec";
-      for (auto& c : cmd) line += " '" + c + "'";
-      cmd = {"/usr/bin/unshare", "--net", "/bin/sh", "-c", line};
-    }
-    return Job{&w, spawn_logged(cmd, dir_of(w) + "/mission.log")};
-  };
-  const bool tty = isatty(2);
-  size_t next = 0, finished = 0;
   int docked = 0;
-  std::vector<Job> running;
-  auto prev = std::signal(SIGINT, [](int) { g_interrupted = true; });
-  while (finished < rows.size() && !g_interrupted) {
-    while (running.size() < static_cast<size_t>(info.jobs) && next < rows.size()) running.push_back(launch(rows[next++]));
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    for (auto it = running.begin(); it != running.end();) {
-      const std::optional<int> code = bringup::child_exited(it->pid);
-      if (!code) {
-        ++it;
-        continue;
-      }
-      Row& w = *it->row;
-      read_outcome(w, dir_of(w), *code);
-      ++finished;
-      docked += w.r.result == "docked";
-      write_table(out, rows);
-      write_campaign_json(out, info, summarise(rows, seconds_since(wall0)));
-      // A file gets one line per run, never a redrawn bar.
-      if (!tty)
-        std::fprintf(stderr, "montecarlo: run %d/%d seed=%llu %s time_s=%.1f (%d docked so far, %zu/%zu done)\n", w.k,
-                     info.runs, static_cast<unsigned long long>(w.seed), w.r.result.c_str(), w.r.time_s, docked,
-                     finished, rows.size());
-      it = running.erase(it);
-    }
-    if (tty) {
-      const int bar = static_cast<int>(40.0 * static_cast<double>(finished) / static_cast<double>(rows.size()));
-      std::fprintf(stderr, "\r[%s%s] %zu/%zu runs, %d docked ", std::string(bar, '#').c_str(),
-                   std::string(40 - bar, '.').c_str(), finished, rows.size(), docked);
-    }
-  }
-  if (tty) std::fputc('\n', stderr);
-  for (auto& j : running) {
-    bringup::stop_child(j.pid, SIGINT, 25);
-    j.row->cause = "interrupted before its end (see run_" + std::to_string(j.row->k) + "/mission.log)";
-  }
-  std::signal(SIGINT, prev);
+  const bool tty = isatty(2);
+  MissionPool pool;
+  pool.jobs = info.jobs;
+  pool.count = rows.size();
+  pool.argv = [&](size_t i) {
+    std::vector<std::string> cmd = {self_exe(), "mission", "run", "--scenario", dir_of(rows[i]) + "/scenario.yaml",
+                                    "--report", dir_of(rows[i]), "--quiet"};
+    for (auto& x : pace_args(info)) cmd.push_back(x);
+    return cmd;
+  };
+  pool.log = [&](size_t i) { return dir_of(rows[i]) + "/mission.log"; };
+  pool.done = [&](size_t i, int code, size_t finished) {
+    Row& w = rows[i];
+    read_outcome(w, dir_of(w), code);
+    docked += w.r.result == "docked";
+    write_table(out, rows);
+    write_campaign_json(out, info, summarise(rows, seconds_since(wall0)));
+    // A file gets one line per run, never a redrawn bar.
+    if (!tty)
+      std::fprintf(stderr, "montecarlo: run %d/%d seed=%llu %s time_s=%.1f (%d docked so far, %zu/%zu done)\n", w.k,
+                   info.runs, static_cast<unsigned long long>(w.seed), w.r.result.c_str(), w.r.time_s, docked, finished,
+                   rows.size());
+  };
+  pool.progress = [&](size_t finished) {
+    const int bar = static_cast<int>(40.0 * static_cast<double>(finished) / static_cast<double>(rows.size()));
+    std::fprintf(stderr, "\r[%s%s] %zu/%zu runs, %d docked ", std::string(bar, '#').c_str(),
+                 std::string(40 - bar, '.').c_str(), finished, rows.size(), docked);
+  };
+  for (size_t i : run_missions(pool))
+    rows[i].cause = "interrupted before its end (see run_" + std::to_string(rows[i].k) + "/mission.log)";
   const Summary s = summarise(rows, seconds_since(wall0));
   write_table(out, rows);
   write_campaign_json(out, info, s);

@@ -26,6 +26,11 @@ struct MissionResult {
   double max_contact_speed_mps = 0;  // [m/s] the fastest of all contacts, from the truth
   double wall_s = NAN;
   int retries = 0, contacts = 0, hard_contacts = 0;
+  std::string safety = "-";   // the safety supervisor's level at the end ("-": never heard)
+  std::string safety_reason;  // the finding that raised it
+  bool surfaced = false;      // the supervisor believes the vehicle surfaced
+  double truth_depth_m = NAN; // the truth: the vehicle's depth at the end
+  std::string fault;          // the injected fault and what was done ("": none)
   std::string reason;  // what ended the run: the guidance's last word, a timeout, an interrupt
   std::string why;     // why the verdict is what it is
 };
@@ -65,7 +70,25 @@ inline void json_string(YAML::Emitter& j, const std::string& key, std::string v)
   j << YAML::Key << key << YAML::Value << v;
 }
 
+// Missions side by side (cmd_montecarlo.cpp): `argv(i)` for each i < count, at most `jobs`
+// at once, each in a network namespace of its own when jobs > 1 (its own loopback: every
+// simulated camera serves on 127.0.0.1 and DDS never mixes), output to `log(i)`; `done(i,
+// exit code, finished so far)` as each ends, `progress` every 200 ms on a terminal. Ctrl-C
+// stops launching and stops the running ones; returns their indices.
+struct MissionPool {
+  int jobs = 1;
+  size_t count = 0;
+  std::function<std::vector<std::string>(size_t)> argv;
+  std::function<std::string(size_t)> log;
+  std::function<void(size_t, int, size_t)> done;
+  std::function<void(size_t)> progress;
+};
+std::vector<size_t> run_missions(const MissionPool& p);
+// Throws unless missions can run side by side here (jobs > 1: root, unshare and ip).
+void check_side_by_side(int jobs, bool dry_run);
+
 int mission_montecarlo(Args& a);  // cmd_montecarlo.cpp
+int mission_faults(Args& a);      // cmd_faults.cpp
 int mission_merge(Args& a);       // cmd_montecarlo.cpp
 
 }  // namespace dockline::cli

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cmath>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "dockline/core/component.hpp"
@@ -50,7 +51,14 @@ class WorldComponent : public Component {
         // so that tests and operators can throw the kill switch or flood a compartment.
         .add_bool("kill_switch", false, "the dock's 433 MHz kill switch is engaged")
         .add_strings("leaks", std::vector<std::string>{}, "wet compartments (of floater_port, floater_stbd, component, electronics)")
-        .add_double("battery_voltage", 25.2, "V", "the dock's battery voltage").range(0, 60);
+        .add_double("battery_voltage", 25.2, "V", "the dock's battery voltage").range(0, 60)
+        // The vehicle's side: its leak sensors, faults of its navigation, and the controller's
+        // watch on the safety supervisor (settable at run time, for tests and `mission faults`).
+        .add_strings("vehicle_leaks", std::vector<std::string>{}, "wet compartments of the vehicle (of battery, electronics, hull)")
+        .add_string("nav_fault", std::string("none"), "navigation fault: none, frozen (the same solution re-sent), silent (nav/state stops)")
+        .choices({"none", "frozen", "silent"})
+        .add_double("supervisor_timeout", 3.0, "s", "the vehicle's controller releases every thruster when the safety supervisor's status has been silent this long (after the first); 0: not watched")
+        .range(0, 600).read_only();
   }
 
   explicit WorldComponent(Context& ctx)
@@ -88,6 +96,12 @@ class WorldComponent : public Component {
       sp.priority = r->goal.priority;
       std::lock_guard lk(m_);
       world_.set_setpoint(sp);
+    });
+    leak_pub_ = ctx.publisher_at(vns, topics::kLeakSensors);
+    world_.set_supervisor_timeout(ctx.params().get<double>("supervisor_timeout"));
+    ctx.subscribe_at(vns, topics::kSafetyStatus, [this](const MsgPtr<m::SafetyStatus>&) {
+      std::lock_guard lk(m_);
+      world_.supervisor_heard();
     });
     ctx.log().info("scenario {} ({}): vehicle at [{:.1f}, {:.1f}, {:.1f}] m, component at {:.2f} m, Hs {:.2f} m",
                    world_.scenario().file, world_.scenario().name, world_.vehicle().p.x(), world_.vehicle().p.y(),
@@ -130,8 +144,11 @@ class WorldComponent : public Component {
       return k % n == 0;
     };
     std::lock_guard lk(m_);
-    if (every("nav_rate")) {
+    const std::string nav_fault = ctx_.params().get<std::string>("nav_fault");
+    if (every("nav_rate") && nav_fault != "silent") {
       auto n = world_.nav();
+      if (nav_fault == "frozen" && frozen_nav_) n = *frozen_nav_;
+      frozen_nav_ = n;
       auto msg = make_msg<m::NavState>();
       stamp(*msg, t, "ned");
       msg->north = n.p.x(), msg->east = n.p.y(), msg->down = n.p.z(), msg->depth = n.depth;
@@ -162,6 +179,19 @@ class WorldComponent : public Component {
         return msg;
       };
       press_pub_->publish(pressure(world_.vehicle_pressure_depth(), "vehicle"));
+    }
+    if (k % static_cast<uint64_t>(std::max<long long>(1, std::llround(phys_rate_))) == 0) {  // 1 Hz
+      static const char* kVehicleCompartments[] = {"battery", "electronics", "hull"};
+      auto wet = ctx_.params().get<std::vector<std::string>>("vehicle_leaks");
+      auto msg = make_msg<m::LeakSensors>();
+      stamp(*msg, t, "vehicle");
+      auto* w = seq_resize(msg->wet, 3);
+      auto* names = seq_resize(msg->names, 3);
+      for (int i = 0; i < 3; ++i) {
+        w[i] = std::find(wet.begin(), wet.end(), kVehicleCompartments[i]) != wet.end();
+        set_string(names[i], kVehicleCompartments[i]);
+      }
+      leak_pub_->publish(std::move(msg));
     }
     // The Bar02: each reading when it is ready, stamped with its measurement time.
     if (const auto& r = world_.component_pressure(); r && r->seq != comp_press_seq_) {
@@ -324,6 +354,8 @@ class WorldComponent : public Component {
   std::shared_ptr<Publisher<m::MagneticField>> mag_pub_;
   std::shared_ptr<Publisher<m::GroundTruth>> truth_pub_;
   std::shared_ptr<Publisher<m::WinchFeedback>> feedback_pub_;
+  std::shared_ptr<Publisher<m::LeakSensors>> leak_pub_;
+  std::optional<NavEstimate> frozen_nav_;
 };
 
 }  // namespace dockline::sim

@@ -31,7 +31,7 @@ bool SonarSimBackend::ping(uint64_t n, int64_t, SonarPing& out) {
   WorldPoses w;
   {
     std::lock_guard lk(m_);
-    if (!poses_) return false;
+    if (!poses_ || (silenced_ && silenced_())) return false;
     w = *poses_;
   }
   builder_.build(w, mount_, scene_);

@@ -1,4 +1,5 @@
 #pragma once
+#include <functional>
 // The simulator's sonar backend for sonar_driver::SonarDriver: renders pings of the
 // simulated world (scenario + the latest poses) with the FLS model. Registered as
 // `sim` by sonar_sim_backend_component.cpp, which feeds it the world's poses.
@@ -20,6 +21,8 @@ class SonarSimBackend : public sonar_driver::SonarBackend {
   double max_ping_rate() const override { return model_.max_ping_rate(); }
   bool ping(uint64_t n, int64_t t_ns, sonar_driver::SonarPing& out) override;
   void set_poses(const WorldPoses& w);
+  // Fault injection: while this says so, no ping comes (a sonar gone silent).
+  void set_silenced(std::function<bool()> f) { silenced_ = std::move(f); }
   const FlsModel& model() const { return model_; }
 
  private:
@@ -30,6 +33,7 @@ class SonarSimBackend : public sonar_driver::SonarBackend {
   std::mutex m_;
   std::optional<WorldPoses> poses_;
   FlsScene scene_;
+  std::function<bool()> silenced_;
 };
 
 }  // namespace dockline::sim

@@ -19,6 +19,7 @@ std::unique_ptr<sonar_driver::SonarBackend> create(Context& ctx, sonar_driver::S
   const auto seed = static_cast<uint64_t>(p.get<int64_t>("sim.seed"));
   auto b = std::make_unique<SonarSimBackend>(s, sc, vehicle_mounts(p).sonar, seed ? seed : sonar_seed(sc));
   auto* raw = b.get();
+  raw->set_silenced([&p] { return p.get<bool>("sim.silent"); });
   ctx.subscribe(topics::kGroundTruth,
                 [raw](const MsgPtr<topics::m::GroundTruth>& g) { raw->set_poses(poses_from_truth(*g)); });
   return b;
@@ -28,7 +29,8 @@ const bool registered = sonar_driver::SonarBackends::add(
     {"sim", "renders pings of the SIL world (follows /sim ground truth)",
      [](ParamSchema& s) {
        s.add_string("sim.scenario", "", "sim backend: the scenario file the simulator runs").read_only()
-           .add_int("sim.seed", 0, "", "sim backend: noise seed (0: the scenario's)").range(0, 1e15).read_only();
+           .add_int("sim.seed", 0, "", "sim backend: noise seed (0: the scenario's)").range(0, 1e15).read_only()
+           .add_bool("sim.silent", false, "sim backend: no pings while true (fault injection: a silent sonar)");
      },
      &create});
 

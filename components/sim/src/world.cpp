@@ -157,7 +157,8 @@ void World::step_vehicle(double dt) {
   Eigen::Vector3d cur(sc_.current_ne.x() + current_fluct_.x(), sc_.current_ne.y() + current_fluct_.y(), 0);
   Eigen::Matrix3d R = yaw_rotation(veh_.yaw);
   Eigen::Vector3d v_rel = veh_.v - R.transpose() * cur;
-  Eigen::Vector4d f = sp_ ? pilot_force(*sp_, dt) : Eigen::Vector4d(0, 0, 0, 0);
+  // Without its safety supervisor the controller obeys no request: thrusters off.
+  Eigen::Vector4d f = sp_ && !supervisor_lost() ? pilot_force(*sp_, dt) : Eigen::Vector4d(0, 0, 0, 0);
   const double m[3] = {vp_.mass + vp_.added_mass_surge, vp_.mass + vp_.added_mass_sway, vp_.mass + vp_.added_mass_heave};
   Eigen::Vector3d acc;
   for (int i = 0; i < 3; ++i) {

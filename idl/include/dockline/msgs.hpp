@@ -6,5 +6,6 @@
 #include "dockline_msgs/guidance.h"
 #include "dockline_msgs/navigation.h"
 #include "dockline_msgs/perception.h"
+#include "dockline_msgs/safety.h"
 #include "dockline_msgs/sensors.h"
 #include "dockline_msgs/sim.h"

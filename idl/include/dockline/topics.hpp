@@ -14,6 +14,7 @@ DOCKLINE_MSG(dockline_msgs_msg_dds__Image_)
 DOCKLINE_MSG(dockline_msgs_msg_dds__CameraInfo_)
 DOCKLINE_MSG(dockline_msgs_msg_dds__Pressure_)
 DOCKLINE_MSG(dockline_msgs_msg_dds__MagneticField_)
+DOCKLINE_MSG(dockline_msgs_msg_dds__LeakSensors_)
 DOCKLINE_MSG(dockline_msgs_msg_dds__NavState_)
 DOCKLINE_MSG(dockline_msgs_msg_dds__SonarDetections_)
 DOCKLINE_MSG(dockline_msgs_msg_dds__CameraRoi_)
@@ -27,6 +28,7 @@ DOCKLINE_MSG(dockline_msgs_msg_dds__BodyVelocityReq_)
 DOCKLINE_MSG(dockline_msgs_msg_dds__GuidanceState_)
 DOCKLINE_MSG(dockline_msgs_msg_dds__MissionCommand_)
 DOCKLINE_MSG(dockline_msgs_msg_dds__MissionStatus_)
+DOCKLINE_MSG(dockline_msgs_msg_dds__SafetyStatus_)
 DOCKLINE_MSG(dockline_msgs_msg_dds__WinchCommand_)
 DOCKLINE_MSG(dockline_msgs_msg_dds__WinchStatus_)
 DOCKLINE_MSG(dockline_msgs_msg_dds__DockHealth_)
@@ -43,6 +45,7 @@ using Image = dockline_msgs_msg_dds__Image_;
 using CameraInfo = dockline_msgs_msg_dds__CameraInfo_;
 using Pressure = dockline_msgs_msg_dds__Pressure_;
 using MagneticField = dockline_msgs_msg_dds__MagneticField_;
+using LeakSensors = dockline_msgs_msg_dds__LeakSensors_;
 using NavState = dockline_msgs_msg_dds__NavState_;
 using SonarDetections = dockline_msgs_msg_dds__SonarDetections_;
 using CameraRoi = dockline_msgs_msg_dds__CameraRoi_;
@@ -56,6 +59,7 @@ using BodyVelocityReq = dockline_msgs_msg_dds__BodyVelocityReq_;
 using GuidanceState = dockline_msgs_msg_dds__GuidanceState_;
 using MissionCommand = dockline_msgs_msg_dds__MissionCommand_;
 using MissionStatus = dockline_msgs_msg_dds__MissionStatus_;
+using SafetyStatus = dockline_msgs_msg_dds__SafetyStatus_;
 using WinchCommand = dockline_msgs_msg_dds__WinchCommand_;
 using WinchStatus = dockline_msgs_msg_dds__WinchStatus_;
 using DockHealth = dockline_msgs_msg_dds__DockHealth_;
@@ -72,6 +76,7 @@ inline constexpr Topic<m::CameraInfo> kCameraInfo{"camera/info", {QosProfile::Re
 inline constexpr Topic<m::NavState> kNavState{"nav/state", {QosProfile::ReliableState, 10}};
 inline constexpr Topic<m::Pressure> kPressure{"nav/pressure", {QosProfile::SensorData, 10}};
 inline constexpr Topic<m::MagneticField> kMagnetometer{"nav/magnetometer", {QosProfile::SensorData, 50}};
+inline constexpr Topic<m::LeakSensors> kLeakSensors{"hull/leaks", {QosProfile::ReliableState, 5}};
 
 // Perception and fusion (vehicle).
 inline constexpr Topic<m::SonarDetections> kSonarDetections{"sonar/detections", {QosProfile::ReliableState, 10}};
@@ -88,6 +93,9 @@ inline constexpr Topic<m::BodyVelocityReq> kBodyVelocityReq{"guidance/body_veloc
 inline constexpr Topic<m::GuidanceState> kGuidanceState{"guidance/state", {QosProfile::Latched, 1}};
 inline constexpr Topic<m::MissionCommand> kMissionCommand{"mission/command", {QosProfile::Command, 20}};
 inline constexpr Topic<m::MissionStatus> kMissionStatus{"mission/status", {QosProfile::Latched, 1}};
+
+// Safety supervisor (vehicle): its level at 2 Hz and on change; the controller watches it.
+inline constexpr Topic<m::SafetyStatus> kSafetyStatus{"safety/status", {QosProfile::Latched, 1}};
 
 // Dock computer (namespace: the dock, e.g. /dock/winch/status).
 inline constexpr Topic<m::WinchCommand> kWinchCommand{"winch/command", {QosProfile::Command, 20}};

@@ -122,6 +122,14 @@ class World {
   void set_winch_brake(bool on);                // drum brake: engages after brake_delay, then stops the drum at brake_decel
   void set_magnet(bool on) { magnet_on_ = on; }
   void set_beacon(bool on) { beacon_on_ = on; }
+  // The vehicle's controller watches the safety supervisor (its safety/status): once heard,
+  // a silence longer than `timeout` [s] releases every thruster axis (STOP_THRUSTERS; the
+  // positive buoyancy lifts the vehicle) until the supervisor is heard again. 0: not watched.
+  void set_supervisor_timeout(double timeout) { supervisor_timeout_ = timeout; }
+  void supervisor_heard() { supervisor_heard_ = t_; }
+  bool supervisor_lost() const {
+    return supervisor_timeout_ > 0 && supervisor_heard_ && t_ - *supervisor_heard_ > supervisor_timeout_;
+  }
 
   // Truth.
   const VehicleState& vehicle() const { return veh_; }
@@ -178,6 +186,8 @@ class World {
   std::normal_distribution<double> n01_{0.0, 1.0};
   VehicleState veh_;
   std::optional<Setpoint> sp_;
+  double supervisor_timeout_ = 0;
+  std::optional<double> supervisor_heard_;
   Eigen::Vector3d pilot_i_ = Eigen::Vector3d::Zero(), pilot_goal_ = Eigen::Vector3d::Zero();  // pilot integral [m s]
   // Waves: sum of components sampled from a JONSWAP spectrum.
   struct WaveComp { double a, w, k, phase; };
