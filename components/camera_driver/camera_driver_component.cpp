@@ -31,6 +31,7 @@ using CameraInfo = topics::m::CameraInfo;
 namespace {
 
 constexpr double kTriggerTimeout = 1.0;  // [s] wall time for a triggered frame before triggering again
+constexpr double kUnansweredLost = 3.5;  // [s] wall: triggering this long without any frame (3 tries take 3 s): camera lost
 constexpr double kConnectHold = 30.0;    // [s] wall: lockstep waits this long for the camera at the start
 constexpr double kPopTimeout = 0.1;      // [s] wait per buffer: bounds the reaction to stop and changes
 constexpr double kProbeTimeout = 0.3;    // [s] GVCP answer expected within
@@ -273,6 +274,7 @@ class CameraDriver : public Component {
       const double now = steady_s();
       if (f) {
         last_buffer_ = now;
+        unanswered_since_ = NAN;
         if (accept_triggered(*f)) handle(*f);
         cam_->release();
       }
@@ -282,6 +284,11 @@ class CameraDriver : public Component {
         lose("its GVCP heartbeat failed (control lost)");
       } else if (!triggered && now - last_buffer_ > lost_after_) {
         lose("no frames for " + fixed(now - last_buffer_, 1) + " s");
+      } else if (const double u = unanswered_since_; triggered && now - u > std::max(lost_after_, kUnansweredLost)) {
+        // Triggered, no frame is due between triggers; but triggers that get no frame at
+        // all (not even a late or stale one) mean a camera that no longer streams to us,
+        // e.g. one still serving a client that died (a respawned driver): reconnect.
+        lose("triggered for " + fixed(now - u, 1) + " s without a frame");
       } else {
         if (!triggered && !degraded_ && now - last_complete_ > lost_after_) {
           // Buffers come, but none complete: report it; reconnecting would not help.
@@ -392,6 +399,7 @@ class CameraDriver : public Component {
       zombie_ = std::move(cam_);  // released once the camera answers again (or abandoned at the end)
     }
     finish_trigger("the camera was lost");
+    unanswered_since_ = NAN;
     lost_ = true;
     ++losses_;
     streaming_ = false;
@@ -646,6 +654,7 @@ class CameraDriver : public Component {
     if (!trig_ || !cam_) return;
     ++trig_->tries;
     trig_->sent_s = steady_s();
+    if (std::isnan(unanswered_since_.load())) unanswered_since_ = trig_->sent_s;
     try {
       cam_->software_trigger();
     } catch (const ConnectError& e) {
@@ -752,6 +761,7 @@ class CameraDriver : public Component {
   bool connected_once_ = false;  // (cam_m_)
   std::shared_ptr<Timer> trigger_timer_;
   std::atomic<uint64_t> trigger_misses_{0}, superseded_{0};
+  std::atomic<double> unanswered_since_{NAN};  // [s] steady: the first trigger sent since the last frame of any kind
   // Hardware ROI (cam_m_).
   bool hw_roi_ = false;
   double hw_margin_ = 0.5;

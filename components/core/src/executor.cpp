@@ -47,9 +47,17 @@ std::shared_ptr<Timer> Executor::add_timer(double period_s, std::function<void()
   t->period_ns_ = static_cast<int64_t>(period_s * 1e9);
   t->sim_time_ = !wall && clock_.source() == ClockSource::Sim;
   t->cb_ = std::move(cb);
-  // Deadlines are whole periods after the timer's creation; a sim-time timer made before
-  // the first /clock sample counts from the simulation's start (0), so runs repeat exactly.
-  t->next_ns_ = (t->sim_time_ ? (clock_.started() ? clock_.now_ns() : 0) : Clock::steady_ns()) + t->period_ns_;
+  // Wall-clock deadlines are whole periods after the timer's creation. Sim-time deadlines
+  // are whole periods of the simulated clock (k × period from 0), whenever the timer is
+  // made: one made before the first /clock sample ticks at period, 2 period, ... (so runs
+  // repeat exactly), and one made later (a respawned process) ticks on the same grid as
+  // its peers, e.g. a camera's triggers at the simulated camera's render times.
+  if (t->sim_time_) {
+    const int64_t now = clock_.started() ? clock_.now_ns() : 0;
+    t->next_ns_ = (now >= 0 ? now / t->period_ns_ : 0) * t->period_ns_ + t->period_ns_;
+  } else {
+    t->next_ns_ = Clock::steady_ns() + t->period_ns_;
+  }
   {
     std::lock_guard lk(timers_m_);
     timers_.push_back(t);

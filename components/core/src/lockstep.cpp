@@ -315,7 +315,7 @@ struct Master::Impl {
     p->world = world;
     p->time_ns = t;
     p->round = round;
-    probes.publish(std::move(p));
+    probes.publish(p);
     const int64_t t0 = Clock::steady_ns();
     std::unique_lock lk(mu);
     auto waiting = [&] {
@@ -324,7 +324,18 @@ struct Master::Impl {
         if (!answered.count(n) && !missing.count(n)) w.push_back(n);
       return w;
     };
-    cv.wait_for(lk, std::chrono::duration<double>(limit_s), [&] { return stop || waiting().empty(); });
+    // The same probe again every second while someone is missing: a process that was
+    // respawned after it was sent never saw it (agents ignore a probe they have answered).
+    for (double waited = 0; waited < limit_s;) {
+      const double slice = std::min(1.0, limit_s - waited);
+      if (cv.wait_for(lk, std::chrono::duration<double>(slice), [&] { return stop || waiting().empty(); })) break;
+      waited = static_cast<double>(Clock::steady_ns() - t0) * 1e-9;
+      if (waited < limit_s) {
+        lk.unlock();
+        probes.publish(p);
+        lk.lock();
+      }
+    }
     stats.wait_s += static_cast<double>(Clock::steady_ns() - t0) * 1e-9;
     worked = false;
     for (auto& [n, a] : answered) worked |= a.wrote;
