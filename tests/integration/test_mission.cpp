@@ -312,6 +312,9 @@ TEST_CASE("a fault run is docked, safe or unsafe: the software's account with th
   CHECK(fault_outcome("failed", "FLS_DETECT", "abort_and_surface", true, 0.1, 0).outcome == "safe");
   // Believed surfaced, but the truth has it deep: unsafe.
   CHECK(fault_outcome("failed", "FLS_DETECT", "abort_and_surface", true, 3.0, 0).outcome == "unsafe");
+  // Guidance aborted, but the supervisor's ascent never reached the surface (e.g. pushing up
+  // beneath the dock): unsafe.
+  CHECK(fault_outcome("aborted", "ABORTED", "emergency_surface", false, 1.08, 0).outcome == "unsafe");
   // Still manoeuvring when the scenario ended, with no safe state: unsafe.
   CHECK(fault_outcome("failed", "BULB_DETECT", "ok", false, 3.0, 0).outcome == "unsafe");
   // A hard contact is never safe, docked or not.

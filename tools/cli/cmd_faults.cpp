@@ -6,6 +6,7 @@
 //   faults runs= docked= safe= unsafe= hard_contacts= wall_s=
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -143,7 +144,13 @@ int mission_faults(Args& a) {
     rows.push_back(draw_run(seed, k, 10.0, at_hi));
     const std::string dir = out + "/run_" + std::to_string(k);
     fs::create_directories(dir);
-    derived_scenario(scenario, dir, [&](YAML::Node& n) { n["seed"] = rows.back().seed; });
+    // At least 600 s, as the Monte Carlo gives its runs: a fault that costs a retry (back to
+    // the start, 50 m) must leave guidance the time to conclude by itself; a run cut off by
+    // the scenario's clock is no outcome of the vehicle's.
+    derived_scenario(scenario, dir, [&](YAML::Node& n) {
+      n["seed"] = rows.back().seed;
+      n["duration"] = std::max(sc.duration_s, 600.0);
+    });
   }
   write_table(out, rows);
   if (dry) {

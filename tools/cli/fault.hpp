@@ -81,7 +81,8 @@ inline Fault parse_fault(const std::string& spec) {
 //   safe    not docked, but in a documented safe state that the truth agrees with: the
 //           safety supervisor believes the vehicle surfaced (and the truth has it within
 //           1 m of the surface), or guidance ended ABORTED or FAILED (it holds its safe
-//           position clear of the dock); never with a hard contact;
+//           position clear of the dock) while the supervisor was not steering the vehicle
+//           up itself; never with a hard contact;
 //   unsafe  anything else (e.g. still manoeuvring when the scenario ended, or a hard contact).
 struct FaultOutcome {
   std::string outcome;
@@ -95,6 +96,12 @@ inline FaultOutcome fault_outcome(const std::string& result, const std::string& 
     if (truth_depth_m < 1.0) return {"safe", "surfaced by the safety supervisor (" + safety + ")"};
     return {"unsafe", "the supervisor believes the vehicle surfaced but the truth has it at " + std::to_string(truth_depth_m) + " m"};
   }
+  // Guidance holds its safe position only while the supervisor is not steering the vehicle
+  // to the surface itself (from abort_and_surface on, only the surface counts).
+  const bool supervisor_steers = safety == "abort_and_surface" || safety == "emergency_surface" || safety == "stop_thrusters";
+  if (supervisor_steers)
+    return {"unsafe", "the supervisor (" + safety + ") did not get the vehicle to the surface: the truth has it at " +
+                          std::to_string(truth_depth_m) + " m"};
   if (guidance == "ABORTED" || guidance == "FAILED") return {"safe", "guidance " + guidance + ": holding clear of the dock"};
   return {"unsafe", "not docked and in no safe state (guidance " + guidance + ", safety " + safety + ")"};
 }

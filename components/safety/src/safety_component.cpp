@@ -48,6 +48,9 @@ class SupervisorComponent : public Component {
         .add_double("startup_grace", d.startup_grace, "s", "rule component: a watched component never heard of after this long (wall clock)").range(1, 3600)
         .add_double("surface_depth", d.surface_depth, "m", "shallower than this: surfaced").range(0, 5)
         .add_double("surface_speed", 0.3, "m/s", "ascent speed of abort_and_surface and emergency_surface").range(0.05, 1.5)
+        .add_double("clear_distance", 5.0, "m", "surfacing closer to the dock than this (guidance's distance_to_dock) first backs away from it").range(0, 100)
+        .add_double("clear_speed", 0.1, "m/s", "astern speed when backing away from the dock before the ascent (a touch at it stays gentle)").range(0.02, 0.5)
+        .add_double("clear_time", 20.0, "s", "how long the vehicle backs away before the ascent").range(0, 300)
         .add_strings("watch_abort_surface", std::vector<std::string>{"guidance"}, "components whose silence or error is abort_and_surface (guidance steers the vehicle)")
         .add_strings("watch_abort_mission", std::vector<std::string>{}, "components whose silence or error is abort_mission")
         .add_strings("watch_informative", std::vector<std::string>{"fusion", "em_locator", "sonar_driver", "sonar_detector", "camera_driver", "camera_detector"},
@@ -98,6 +101,10 @@ class SupervisorComponent : public Component {
       std::lock_guard lk(m_);
       mission_running_ = s->result == dockline_msgs_msg_dds__MissionStatus__RESULT_RUNNING;
       sup_.on_mission(now(), mission_running_, s->elapsed);
+    });
+    ctx.subscribe(topics::kGuidanceState, [this](const MsgPtr<m::GuidanceState>& g) {
+      std::lock_guard lk(m_);
+      dock_distance_ = g->distance_to_dock;  // NaN: no estimate
     });
     ctx.subscribe(topics::kMissionCommand, [this](const MsgPtr<m::MissionCommand>& c) {
       if (c->command != dockline_msgs_msg_dds__MissionCommand__COMMAND_RESET) return;
@@ -151,6 +158,15 @@ class SupervisorComponent : public Component {
     if (st.level != before) {
       ctx_.log().error("safety level {} -> {}: {}", level_name(before), level_name(st.level), st.reason);
       surface_at_ = {north_, east_};
+      // Straight up from beneath the docking component is into it: near the dock the
+      // vehicle first backs away (astern, at its depth), then ascends.
+      const bool near = std::isfinite(dock_distance_) && dock_distance_ < ctx_.params().get<double>("clear_distance");
+      clear_until_ = near && st.level >= Level::AbortAndSurface && st.level < Level::StopThrusters
+                         ? t + ctx_.params().get<double>("clear_time")
+                         : t;
+      cleared_ = false;
+      if (clear_until_ > t)
+        ctx_.log().warn("the dock is {:.1f} m away: backing away for {:.0f} s before the ascent", dock_distance_, clear_until_ - t);
       changed_ = true;
     }
     if (signature() != active_before) {
@@ -186,6 +202,18 @@ class SupervisorComponent : public Component {
       set_string(r.goal.requester, ctx_.fqn());
       r.goal.priority = dockline_msgs_msg_dds__GoalDescriptor__PRIORITY_SAFETY_HIGH;
     };
+    if (st.level >= Level::AbortAndSurface && st.level < Level::StopThrusters && t < clear_until_) {
+      auto v = make_msg<m::BodyVelocityReq>();
+      goal(*v);
+      set_string(v->header.frame_id, "body");
+      v->u = -ctx_.params().get<double>("clear_speed");
+      vel_pub_->publish(std::move(v));
+      return;
+    }
+    if (clear_until_ > 0 && !cleared_ && t >= clear_until_) {
+      cleared_ = true;
+      surface_at_ = {north_, east_};  // ascend from where the backing away ended
+    }
     const bool located = std::isfinite(surface_at_[0]) && std::isfinite(surface_at_[1]);
     if (st.level == Level::AbortAndSurface && located) {
       auto w = make_msg<m::WorldWaypointReq>();
@@ -240,6 +268,8 @@ class SupervisorComponent : public Component {
   Supervisor sup_;
   double north_ = NAN, east_ = NAN, yaw_ = 0, nav_depth_ = NAN;
   std::array<double, 2> surface_at_{0, 0};
+  double dock_distance_ = NAN, clear_until_ = 0;
+  bool cleared_ = false;
   bool mission_running_ = false, changed_ = true;
   double last_pub_ = -1e9, last_abort_ = -1e9;
   uint64_t seq_ = 0, request_id_ = 0;
