@@ -79,10 +79,7 @@ Run draw_run(uint64_t campaign_seed, int k, double at_lo, double at_hi) {
 }
 
 void read_run(Run& w, const std::string& dir, int code) {
-  std::ifstream in(dir + "/mission.log");
-  std::string line, last;
-  while (std::getline(in, line))
-    if (line.rfind("mission result=", 0) == 0) last = line;
+  const std::string last = last_result_line(dir + "/mission.log");
   w.done = true;
   if (last.empty()) {
     w.o = {"unsafe", "mission run exited " + std::to_string(code) + " without a result line (see " + dir + "/mission.log)"};

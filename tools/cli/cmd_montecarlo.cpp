@@ -417,10 +417,7 @@ Row prepare_run(const std::string& scenario, const sim::Scenario& sc, int k, uin
 // A finished run's outcome from its folder: the result line in mission.log, the reason
 // and why from metrics.json.
 void read_outcome(Row& w, const std::string& dir, int exit_code) {
-  std::ifstream in(dir + "/mission.log");
-  std::string line, last;
-  while (std::getline(in, line))
-    if (line.rfind("mission result=", 0) == 0) last = line;
+  const std::string last = last_result_line(dir + "/mission.log");
   MissionResult r;
   if (last.empty()) {
     r.result = "failed";
@@ -478,6 +475,14 @@ int rerun(const std::string& scenario, const sim::Scenario& sc, uint64_t seed, c
 }
 
 }  // namespace
+
+std::string last_result_line(const std::string& log) {
+  std::ifstream in(log);
+  std::string line, last;
+  while (std::getline(in, line))
+    if (line.rfind("mission result=", 0) == 0) last = line;
+  return last;
+}
 
 void check_side_by_side(int jobs, bool dry_run) {
   // Jobs run side by side only in network namespaces of their own (each has its own

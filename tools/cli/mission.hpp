@@ -84,6 +84,8 @@ struct MissionPool {
   std::function<void(size_t)> progress;
 };
 std::vector<size_t> run_missions(const MissionPool& p);
+// The last `mission result=` line of a `mission run` log ("" when there is none).
+std::string last_result_line(const std::string& log);
 // Throws unless missions can run side by side here (jobs > 1: root, unshare and ip).
 void check_side_by_side(int jobs, bool dry_run);
 
