@@ -20,6 +20,7 @@
 #include "test_support.hpp"
 
 using namespace dockline::testing;
+using dockline::cli::lossy_dds_uri;
 using dockline::cli::fault_outcome;
 using dockline::cli::mission_verdict;
 using dockline::cli::parse_fault;
@@ -268,6 +269,28 @@ TEST_CASE("a stuck guidance cannot hold the vehicle down: the safety supervisor 
             .outcome == "safe");
 }
 
+TEST_CASE("guidance stuck in one callback while its process goes on: the supervisor sees it busy and surfaces the vehicle",
+          "[mission][sil][safety]") {
+  CameraLock camera;
+  TempDir dir;
+  // Runtime fault injection (fault.stall): guidance's executor sleeps in one callback for
+  // 40 s from 20 s on. Its heartbeats go on, saying busy; in lockstep the world waits for
+  // the navigation process until its 20 s deadline, then goes on without it.
+  Child c({dockline_bin(), "mission", "run", "--scenario", source_dir() + "/tests/data/mission_short.yaml", "--report",
+           dir.path() + "/report", "--timeout", "600", "--fault", "stall:/vehicle/guidance@20+40"});
+  c.wait_exit(700);
+  INFO(c.output());
+  const auto kv = values_of(last_line_starting(c.output(), "mission result="));
+  REQUIRE(kv.count("safety"));
+  CHECK(kv.at("safety") == "abort_and_surface");
+  CHECK(kv.at("surfaced") == "1");
+  CHECK(kv.at("result") != "docked");
+  CHECK(std::stod(kv.at("truth_depth_m")) < 0.5);
+  // Seen as stuck (busy), not as silent: its heartbeats kept coming.
+  CHECK_THAT(c.output(), Catch::Contains("mission: fault: stall:/vehicle/guidance@20+40: /vehicle/guidance stalled in a callback at 20") &&
+                             Catch::Contains("component: /vehicle/guidance stuck in one callback for"));
+}
+
 TEST_CASE("water in the vehicle's battery compartment: guidance aborts and the vehicle surfaces", "[mission][sil][safety]") {
   CameraLock camera;
   TempDir dir;
@@ -299,8 +322,23 @@ TEST_CASE("fault specs: what, where and when, with clear errors", "[mission][saf
   CHECK(p.value == "true");
   CHECK(p.restore == "false");
   CHECK(p.for_s == 20);
+  auto st = parse_fault("stall:/vehicle/camera_detector@55+12");
+  CHECK(st.kind == "stall");
+  CHECK(st.node == "/vehicle/camera_detector");
+  CHECK(st.at_s == 55);
+  CHECK(st.for_s == 12);
+  auto l = parse_fault("loss:/dock/winch_controller=25");
+  CHECK(l.kind == "loss");
+  CHECK(l.node == "/dock/winch_controller");
+  CHECK(l.loss_pct == 25);
+  // Cyclone counts the loss per thousand packets; the launch file's configuration comes first.
+  CHECK(lossy_dds_uri("file:///x/loopback.xml", 25) ==
+        "file:///x/loopback.xml,<Internal><HeartbeatInterval min=\"1ms\" minsched=\"1ms\">2ms</HeartbeatInterval><Test>"
+        "<XmitLossiness>250</XmitLossiness></Test></Internal>");
   for (const char* bad : {"kill:/vehicle/guidance", "hang:/sim/camera@40", "kill:guidance@3", "kill:/a@3+4", "boom:/a@3",
-                          "param:/sim/world:nav_fault=frozen@3+5", "param:/sim/world@3", "kill:/a@-1", "kill:/a@x"}) {
+                          "param:/sim/world:nav_fault=frozen@3+5", "param:/sim/world@3", "kill:/a@-1", "kill:/a@x",
+                          "stall:/vehicle/guidance@20", "loss:/vehicle/guidance", "loss:/vehicle/guidance=95",
+                          "loss:/vehicle/guidance=0", "loss:guidance=20", "loss:/vehicle/guidance=20@30", "loss:/a=x"}) {
     INFO(bad);
     CHECK_THROWS_WITH(parse_fault(bad), Catch::Contains(std::string("--fault '") + bad + "'"));
   }

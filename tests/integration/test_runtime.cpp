@@ -5,6 +5,7 @@
 #include <signal.h>
 
 #include <atomic>
+#include <map>
 #include <mutex>
 
 #include "dockline/core/component.hpp"
@@ -151,6 +152,82 @@ TEST_CASE("a component stuck in a callback or flooded still sends its heartbeat,
   Child list({dockline_bin(), "node", "list", "-v"});
   REQUIRE(list.wait_exit(30) == 0);
   CHECK(list.output().find("busy=") != std::string::npos);
+  l.signal(SIGINT);
+  CHECK(l.wait_exit(60).has_value());
+  exec.stop();
+}
+
+TEST_CASE("runtime fault injection: fault.stall holds one component in a callback, only where the launch armed it",
+          "[runtime][health][safety]") {
+  // `dockline mission run --fault stall:NODE@T+D` arms only NODE's process (launch --env)
+  // and sets fault.stall over the parameter service.
+  std::string ns = unique("fi");
+  Executor exec("obs", Runtime::get().clock());
+  std::mutex m;
+  std::map<std::string, std::vector<std::shared_ptr<const topics::m::Heartbeat>>> beats;
+  Subscription<topics::m::Heartbeat> hbs(topics::kHeartbeat.name, topics::kHeartbeatReaderQos, exec,
+                                         [&](const MsgPtr<topics::m::Heartbeat>& h) {
+                                           std::lock_guard lk(m);
+                                           beats[get_string(h->node).data()].push_back(h);
+                                         });
+  exec.start_thread();
+  TempDir d;
+  const std::string launch = d.write("fi.launch.yaml", R"(launch:
+  - container:
+      name: armed
+      namespace: )" + ns + R"(
+      components:
+        - {type: test::Talker, name: target, params: {rate: 20.0}}
+        - {type: test::Talker, name: sibling, params: {rate: 20.0}}
+  - container:
+      name: plain
+      namespace: )" + ns + R"(
+      components:
+        - {type: test::Talker, name: other, params: {rate: 20.0}}
+)");
+  const std::string target = "/" + ns + "/target", sibling = "/" + ns + "/sibling", other = "/" + ns + "/other";
+  // An --env for a process or component that is not in the file is an error before anything starts.
+  Child wrong({dockline_bin(), "launch", launch, "--env", "/" + ns + "/nobody:DOCKLINE_FAULT_INJECTION=1"});
+  CHECK(wrong.wait_exit(30) != 0);
+  CHECK_THAT(wrong.output(), Catch::Contains("no process or component '/" + ns + "/nobody'") && Catch::Contains("armed, plain"));
+  Child l({dockline_bin(), "launch", launch, "--env", target + ":DOCKLINE_FAULT_INJECTION=1"});
+  REQUIRE(wait_until([&] {
+    std::lock_guard lk(m);
+    return beats.count(target) && beats.count(other) && beats.count(sibling);
+  }, 60, 0.05));
+  // Not armed: refused, with the reason.
+  Child refused({dockline_bin(), "param", "set", other, "fault.stall", "3"});
+  CHECK(refused.wait_exit(30) == 1);
+  CHECK_THAT(refused.output(), Catch::Contains("fault injection is off in this process"));
+  Child unknown({dockline_bin(), "param", "set", target, "fault.crash", "1"});
+  CHECK(unknown.wait_exit(30) == 1);
+  CHECK_THAT(unknown.output(), Catch::Contains("unknown fault 'fault.crash'"));
+  std::size_t sibling_before;
+  {
+    std::lock_guard lk(m);
+    sibling_before = beats[sibling].size();
+  }
+  Child stall({dockline_bin(), "param", "set", target, "fault.stall", "6"});
+  CHECK(stall.wait_exit(30) == 0);
+  // The target beats on, busy in one callback; its sibling in the same process goes on
+  // publishing, never busy.
+  const bool busy = wait_until([&] {
+    std::lock_guard lk(m);
+    return beats[target].back()->busy_s >= 3.0;
+  }, 30, 0.05);
+  CHECK(busy);
+  {
+    std::lock_guard lk(m);
+    auto& sb = beats[sibling];
+    REQUIRE(sb.size() > sibling_before + 1);
+    CHECK(sb.back()->published > sb[sibling_before]->published);
+    CHECK(sb.back()->busy_s < 1.0);
+  }
+  // And it comes back: idle again after the stall.
+  CHECK(wait_until([&] {
+    std::lock_guard lk(m);
+    return beats[target].back()->busy_s < 0.5 && beats[target].size() > 8;
+  }, 30, 0.05));
   l.signal(SIGINT);
   CHECK(l.wait_exit(60).has_value());
   exec.stop();

@@ -155,6 +155,22 @@ TEST_CASE("watched components: silence and error, each at its own level") {
     CHECK(st.level == Level::AbortAndSurface);
     CHECK(st.reason.find("component: /vehicle/guidance silent for 4.0 s") == 0);
   }
+  SECTION("guidance beating but stuck in one callback past the busy timeout") {
+    Healthy h;
+    h.feed(0, 0);
+    for (int i = 1; i <= 8; ++i) {
+      h.sup.on_nav(i, 3.0, 10.0, kAllValid);
+      h.sup.on_pressure(i, 3.0);
+      h.sup.on_leaks(i, {});
+      h.sup.on_heartbeat(i, "/vehicle/fusion", false, "");
+      // Its heartbeats keep coming (the process's own thread), saying how long it is busy.
+      h.sup.on_heartbeat(i, "/vehicle/guidance", false, "", i - 1.0);
+      if (i <= 6) CHECK(h.sup.evaluate(i, i).level == Level::Ok);
+    }
+    auto& st = h.sup.evaluate(8.0, 8.0);
+    CHECK(st.level == Level::AbortAndSurface);
+    CHECK(st.reason == "component: /vehicle/guidance stuck in one callback for 7.0 s (limit 5.0 s)");
+  }
   SECTION("a respawn within the heartbeat timeout costs nothing") {
     Healthy h;
     h.feed(0, 0);

@@ -31,7 +31,8 @@ constexpr uint64_t kFaultStream = 0xFA017;
 
 // The faults, in turn. `at`: the injection time is drawn in [at_lo, at_hi) s of simulated
 // time (the default mission docks at ~150 s: every phase from GOTO to the lift); `d`: the
-// duration in [d_lo, d_hi) (hang: wall seconds; param: simulated seconds).
+// duration in [d_lo, d_hi) (hang, stall: wall seconds; param: simulated seconds; loss: the
+// loss in %).
 struct FaultKind {
   const char* name;
   const char* pattern;  // {T} and {D} are replaced
@@ -48,6 +49,11 @@ const FaultKind kKinds[] = {
     {"navigation frozen", "param:/sim/world:nav_fault=frozen|none@{T}+{D}", 5, 30},
     {"navigation process stuck", "hang:/vehicle/guidance@{T}+{D}", 5, 30},
     {"water leak in the battery compartment", "param:/sim/world:vehicle_leaks=[battery]@{T}", 0, 0},
+    {"guidance stuck in a callback", "stall:/vehicle/guidance@{T}+{D}", 5, 60},
+    {"camera detector stuck in a callback", "stall:/vehicle/camera_detector@{T}+{D}", 5, 60},
+    // Loss holds for the whole run (Cyclone reads it at the start): {D} is the loss in %.
+    {"packet loss on the navigation process", "loss:/vehicle/guidance={D}", 10, 30},
+    {"packet loss on the dock process", "loss:/dock/winch_controller={D}", 10, 30},
 };
 constexpr int kKindCount = sizeof kKinds / sizeof kKinds[0];
 

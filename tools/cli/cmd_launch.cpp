@@ -96,15 +96,41 @@ std::map<std::string, std::string> launch_args(std::vector<std::string>& rest) {
   return args;
 }
 
+
+// --env TARGET:NAME=VALUE: one process's environment on top of the launch file's. TARGET
+// is a process name, or a fully qualified component name (the process that hosts it).
+void apply_env_overrides(bringup::LaunchPlan& plan, const std::vector<std::string>& overrides) {
+  for (auto& o : overrides) {
+    const auto colon = o.find(':');
+    const auto eq = o.find('=', colon == std::string::npos ? 0 : colon);
+    if (colon == std::string::npos || eq == std::string::npos || eq == colon + 1 || colon == 0)
+      throw Error("--env '" + o + "': expected PROCESS:NAME=VALUE (PROCESS: a process name or a component such as /vehicle/guidance)");
+    const std::string target = o.substr(0, colon), name = o.substr(colon + 1, eq - colon - 1), value = o.substr(eq + 1);
+    bringup::ProcessSpec* hit = nullptr;
+    std::string names;
+    for (auto& p : plan.processes) {
+      names += (names.empty() ? "" : ", ") + p.name;
+      if (p.name == target) hit = &p;
+      for (auto& c : p.components)
+        if (node_fqn(c.ns, c.name) == target) hit = &p;
+    }
+    if (!hit) throw Error("--env '" + o + "': no process or component '" + target + "' in " + plan.file + " (processes: " + names + ")");
+    hit->env[name] = value;
+  }
+}
+
 }  // namespace
 
 int cmd_launch(Args a) {
   bool check_only = a.flag("--check");
   bool print = a.flag("--print");
+  std::vector<std::string> env_overrides;
+  while (auto e = a.option("--env")) env_overrides.push_back(*e);
   a.no_more_options();
   auto& rest = a.rest();
   auto args = launch_args(rest);
-  if (rest.size() != 1) throw Error("usage: dockline launch FILE [name:=value ...] [--check] [--print]");
+  if (rest.size() != 1)
+    throw Error("usage: dockline launch FILE [name:=value ...] [--env PROCESS:NAME=VALUE ...] [--check] [--print]");
   Registry::get().load_plugins();
   bringup::LoadOptions lo;
   lo.args = args;
@@ -116,12 +142,14 @@ int cmd_launch(Args a) {
     std::fprintf(stderr, "dockline launch: %zu error(s); nothing was started\n", e.errors().size());
     return 2;
   }
+  apply_env_overrides(plan, env_overrides);
   if (print || check_only) {
     for (auto& p : plan.processes) {
       std::printf("%s %s (%s)\n", p.kind == bringup::ProcessSpec::Kind::Container ? "container" : "executable",
                   p.name.c_str(), p.where.c_str());
       for (auto& c : p.components) std::printf("  %s  %s  %zu parameter(s)\n", node_fqn(c.ns, c.name).c_str(),
                                                c.type.c_str(), c.params.size());
+      for (auto& [k, v] : p.env) std::printf("  env %s=%s\n", k.c_str(), v.c_str());
     }
     if (check_only) {
       std::printf("%s: ok\n", plan.file.c_str());

@@ -157,6 +157,15 @@ MissionSetup prepare_mission(const MissionOptions& o) {
                    "dock_depth:=" + fmt("%.3f", b.dock_depth), "last_known_dock:=" + lk,
                    "dock_set_depth:=" + fmt("%.3f", sc.component_depth), "sonar_backend:=" + o.sonar,
                    "camera_hardware_roi:=" + std::string(o.hardware_roi ? "true" : "false")};
+  // Faults that the launch prepares: the lossy process's own DDS configuration (the
+  // launch file's loopback.xml, and the loss), or runtime fault injection in the process
+  // of a component to stall (nowhere else).
+  if (o.fault && o.fault->kind == "loss")
+    s.launch_argv.insert(s.launch_argv.end(),
+                         {"--env", o.fault->node + ":CYCLONEDDS_URI=" +
+                                       lossy_dds_uri("file://" + share + "/config/dds/loopback.xml", o.fault->loss_pct)});
+  if (o.fault && o.fault->kind == "stall")
+    s.launch_argv.insert(s.launch_argv.end(), {"--env", o.fault->node + ":DOCKLINE_FAULT_INJECTION=1"});
   return s;
 }
 
@@ -387,9 +396,20 @@ class FaultInjector {
       injected_ = true;
       at_sim_ = t;
       if (f_->kind == "param") {
-        set_param(f_->value);
+        set_param(f_->name, f_->value);
         text_ = f_->node + " " + f_->name + " := " + f_->value + " at " + fmt("%.1f", t) + " s";
         if (!f_->restores) done_ = true;
+        return;
+      }
+      if (f_->kind == "stall") {
+        set_param("fault.stall", fmt("%.1f", f_->for_s));
+        text_ = f_->node + " stalled in a callback at " + fmt("%.1f", t) + " s for " + fmt("%.0f", f_->for_s) + " s wall";
+        done_ = true;
+        return;
+      }
+      if (f_->kind == "loss") {  // set up by the launch
+        text_ = fmt("%.0f", f_->loss_pct) + " % of the packets sent by " + f_->node + "'s process dropped, all run";
+        done_ = true;
         return;
       }
       auto it = w.pids.find(f_->node);
@@ -412,7 +432,7 @@ class FaultInjector {
       ::kill(pid_, SIGCONT);
       done_ = true;
     } else if (f_->kind == "param" && t >= at_sim_ + f_->for_s) {
-      set_param(f_->restore);
+      set_param(f_->name, f_->restore);
       text_ += ", back to " + f_->restore + " at " + fmt("%.1f", t) + " s";
       done_ = true;
     }
@@ -430,8 +450,8 @@ class FaultInjector {
     text_ = "not injected: " + why;
     done_ = true;
   }
-  void set_param(const std::string& v) {
-    setters_.push_back(spawn_logged({self_exe(), "param", "set", f_->node, f_->name, v},
+  void set_param(const std::string& name, const std::string& v) {
+    setters_.push_back(spawn_logged({self_exe(), "param", "set", f_->node, name, v},
                                     report_ + "/fault_param_" + std::to_string(setters_.size()) + ".log"));
   }
   static pid_t parent_of(pid_t pid) {

@@ -11,6 +11,15 @@
 //   param:NODE:NAME=VALUE|OLD@T+D  ... and set it back to OLD D simulated seconds later
 //                               (e.g. /sim/world nav_fault, /vehicle/sonar_driver sim.silent,
 //                               /sim/world vehicle_leaks)
+//   stall:NODE@T+D              component NODE's executor stuck in one callback for D wall
+//                               seconds from T, while the rest of its process goes on
+//                               (runtime fault injection: `fault.stall`, see core's
+//                               component.cpp; the launch gets DOCKLINE_FAULT_INJECTION=1)
+//   loss:NODE=PCT               the process hosting NODE drops PCT % (1-90) of the UDP
+//                               packets it sends, for the whole run (Cyclone's
+//                               Internal/Test/XmitLossiness, which a participant reads
+//                               when it starts: the launch gives that one process the
+//                               setting, and a respawn keeps it)
 #include <cstdlib>
 #include <string>
 
@@ -19,22 +28,38 @@
 namespace dockline::cli {
 
 struct Fault {
-  std::string kind;           // kill | hang | param
+  std::string kind;           // kill | hang | param | stall | loss
   std::string node;           // fully qualified component name
   std::string name, value, restore;  // param: NAME=VALUE|RESTORE
   bool restores = false;      // param: set back after for_s
   double at_s = 0;            // [s] simulated time of the injection
-  double for_s = 0;           // hang: wall seconds stopped; param: simulated seconds until restored
+  double for_s = 0;           // hang, stall: wall seconds stopped; param: simulated seconds until restored
+  double loss_pct = 0;        // loss: [%] of the packets the process sends
   std::string spec;           // as given
 };
 
 inline Fault parse_fault(const std::string& spec) {
   auto bad = [&](const std::string& why) {
     return Error("--fault '" + spec + "': " + why +
-                 " (kill:NODE@T | hang:NODE@T+D | param:NODE:NAME=VALUE[|OLD]@T[+D])");
+                 " (kill:NODE@T | hang:NODE@T+D | stall:NODE@T+D | param:NODE:NAME=VALUE[|OLD]@T[+D] | loss:NODE=PCT)");
   };
   Fault f;
   f.spec = spec;
+  if (spec.rfind("loss:", 0) == 0) {
+    // For the whole run: no @T.
+    const std::string rest = spec.substr(5);
+    const auto eq = rest.rfind('=');
+    if (eq == std::string::npos) throw bad("loss needs NODE=PCT");
+    if (rest.find('@') != std::string::npos) throw bad("loss takes no time: it holds for the whole run (from the process's start)");
+    f.kind = "loss";
+    f.node = rest.substr(0, eq);
+    const std::string v = rest.substr(eq + 1);
+    char* end = nullptr;
+    f.loss_pct = std::strtod(v.c_str(), &end);
+    if (v.empty() || *end || !(f.loss_pct >= 1 && f.loss_pct <= 90)) throw bad("'" + v + "' is not a loss in % from 1 to 90");
+    if (f.node.empty() || f.node[0] != '/') throw bad("NODE must be a fully qualified component name such as /vehicle/guidance");
+    return f;
+  }
   const auto at = spec.rfind('@');
   if (at == std::string::npos) throw bad("no @T");
   const std::string what = spec.substr(0, at), when = spec.substr(at + 1);
@@ -51,9 +76,9 @@ inline Fault parse_fault(const std::string& spec) {
   if (c1 == std::string::npos) throw bad("no kind");
   f.kind = what.substr(0, c1);
   std::string rest = what.substr(c1 + 1);
-  if (f.kind == "kill" || f.kind == "hang") {
+  if (f.kind == "kill" || f.kind == "hang" || f.kind == "stall") {
     f.node = rest;
-    if (f.kind == "hang" && f.for_s <= 0) throw bad("hang needs a duration (@T+D)");
+    if (f.kind != "kill" && f.for_s <= 0) throw bad(f.kind + " needs a duration (@T+D)");
     if (f.kind == "kill" && plus != std::string::npos) throw bad("kill takes no duration");
   } else if (f.kind == "param") {
     const auto c2 = rest.find(':');
@@ -74,6 +99,14 @@ inline Fault parse_fault(const std::string& spec) {
   }
   if (f.node.empty() || f.node[0] != '/') throw bad("NODE must be a fully qualified component name such as /vehicle/guidance");
   return f;
+}
+
+// Cyclone's packet loss for one process: its CYCLONEDDS_URI, the configuration `uri` (or
+// none) and a fragment that drops the given fraction (XmitLossiness: per thousand packets).
+inline std::string lossy_dds_uri(const std::string& uri, double pct) {
+  const std::string frag = "<Internal><HeartbeatInterval min=\"1ms\" minsched=\"1ms\">2ms</HeartbeatInterval><Test><XmitLossiness>" +
+                           std::to_string(static_cast<int>(pct * 10 + 0.5)) + "</XmitLossiness></Test></Internal>";
+  return uri.empty() ? frag : uri + "," + frag;
 }
 
 // A fault run's outcome, from the software's own account with the truth beside it:

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <climits>
 #include <cstdio>
@@ -108,7 +109,24 @@ struct Context::Internals {
   std::shared_ptr<Publisher<topics::m::ParameterEvent>> events;
   std::unique_ptr<Subscription<topics::m::ParamRequest>> requests;
   std::mutex hb_m;
+  // Runtime fault injection (`fault.stall`): the one-shot timer that holds the executor,
+  // and the flag that lets it go when the component stops.
+  std::shared_ptr<Timer> stall;
+  std::atomic<bool> closing{false};
 };
+
+namespace {
+// Runtime fault injection is refused unless the process was started for it (as PX4's
+// `failure` command needs SYS_FAILURE_EN): `dockline mission run --fault stall:...` starts
+// the target's process with DOCKLINE_FAULT_INJECTION=1. Nothing else ever sets it.
+bool fault_injection_enabled() {
+  static const bool on = [] {
+    const char* v = std::getenv("DOCKLINE_FAULT_INJECTION");
+    return v && std::string_view(v) == "1";
+  }();
+  return on;
+}
+}  // namespace
 
 Context::Context(const ComponentConfig& cfg, const ParamSchema& schema)
     : cfg_(cfg), fqn_(node_fqn(cfg.ns, cfg.name)), in_(std::make_unique<Internals>()) {
@@ -138,6 +156,7 @@ Context::Context(const ComponentConfig& cfg, const ParamSchema& schema)
 
 Context::~Context() {
   HeartbeatService::get().remove(this);
+  in_->closing = true;  // a stalled callback ends within 0.1 s
   exec_->stop();
   in_->requests.reset();
   {
@@ -253,6 +272,36 @@ void Context::handle_param_request(const void* p) {
       break;
     case dockline_msgs_msg_dds__ParamRequest__OP_SET: {
       ParamValue old;
+      if (name.rfind("fault.", 0) == 0) {
+        // Fault injection, not a parameter: `fault.stall` = D [s] keeps this component's
+        // executor in one callback for D wall seconds from now (a component stuck in a
+        // callback). Its process, its other components and its heartbeats go on; the
+        // heartbeat's busy_s shows how long it has been stuck.
+        const std::string v(get_string(r->value));
+        char* end = nullptr;
+        const double d = std::strtod(v.c_str(), &end);
+        if (!fault_injection_enabled()) {
+          error = name + ": fault injection is off in this process (it is started with DOCKLINE_FAULT_INJECTION=1 only by `dockline mission run --fault`)";
+        } else if (name != "fault.stall") {
+          error = "unknown fault '" + name + "' (fault injection knows fault.stall)";
+        } else if (v.empty() || *end || !(d > 0 && d <= 3600)) {
+          error = "fault.stall: '" + v + "' is not a duration in s from 0 to 3600";
+        } else {
+          logger_->warn("fault injection by {}: this component's executor is stuck in one callback for {:.1f} s",
+                        get_string(r->client), d);
+          auto* in = in_.get();
+          auto log = logger_;
+          // Made and fired on this executor's own thread: `stall` is set before it fires.
+          in->stall = exec_->add_timer(1e-3, [in, d, log] {
+            if (in->stall) in->stall->cancel();
+            const int64_t until = Clock::steady_ns() + static_cast<int64_t>(d * 1e9);
+            while (!in->closing && Clock::steady_ns() < until) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+            log->warn("fault injection: the stalled callback ends");
+          }, /*wall=*/true);
+        }
+        if (!error.empty()) logger_->warn("fault injection from {} refused: {}", get_string(r->client), error);
+        break;
+      }
       if (!failed_.empty()) {
         error = "component " + fqn_ + " is not running (" + failed_ + ")";
       } else if (auto e = params_->set(name, std::string(get_string(r->value)), &old)) {

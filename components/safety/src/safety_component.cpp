@@ -45,6 +45,7 @@ class SupervisorComponent : public Component {
         .add_double("leak_timeout", d.leak_timeout, "s", "rule leak_sensor: hull/leaks silent this long").range(0.5, 600)
         .add_double("heartbeat_timeout", d.heartbeat_timeout, "s", "rule component: a watched component's heartbeat silent this long (wall clock)").range(1.5, 600)
         .add_double("error_timeout", d.error_timeout, "s", "rule component: a watched component in ERROR this long (wall clock)").range(0, 600)
+        .add_double("busy_timeout", d.busy_timeout, "s", "rule component: a watched component stuck this long in one callback (its heartbeat's busy_s; wall clock)").range(0.5, 600)
         .add_double("startup_grace", d.startup_grace, "s", "rule component: a watched component never heard of after this long (wall clock)").range(1, 3600)
         .add_double("surface_depth", d.surface_depth, "m", "shallower than this: surfaced").range(0, 5)
         .add_double("surface_speed", 0.3, "m/s", "ascent speed of abort_and_surface and emergency_surface").range(0.05, 1.5)
@@ -119,7 +120,7 @@ class SupervisorComponent : public Component {
         [this](const MsgPtr<m::Heartbeat>& h) {
           std::lock_guard lk(m_);
           sup_.on_heartbeat(wall_s(), std::string(get_string(h->node)), h->state == dockline_msgs_msg_dds__Heartbeat__STATE_ERROR,
-                            std::string(get_string(h->reason)));
+                            std::string(get_string(h->reason)), h->busy_s);
         },
         topics::kHeartbeatReaderQos);
     timer_ = ctx.timer(1.0 / ctx.params().get<double>("rate"), [this] { tick(); });
@@ -136,6 +137,7 @@ class SupervisorComponent : public Component {
     c.altitude_timeout = d("altitude_timeout"), c.max_depth = d("max_depth"), c.min_altitude = d("min_altitude");
     c.mission_timeout = d("mission_timeout"), c.leak_timeout = d("leak_timeout");
     c.heartbeat_timeout = d("heartbeat_timeout"), c.error_timeout = d("error_timeout"), c.startup_grace = d("startup_grace");
+    c.busy_timeout = d("busy_timeout");
     c.surface_depth = d("surface_depth");
     for (int r = 0; r < kRuleCount - 1; ++r)
       c.level[r] = *parse_level(p.get<std::string>(std::string("level.") + rule_name(static_cast<Rule>(r))));

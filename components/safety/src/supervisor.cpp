@@ -64,8 +64,9 @@ void Supervisor::on_mission(double, bool running, double elapsed) {
   mission_elapsed_ = elapsed;
 }
 
-void Supervisor::on_heartbeat(double wall, const std::string& node, bool error, const std::string& reason) {
+void Supervisor::on_heartbeat(double wall, const std::string& node, bool error, const std::string& reason, double busy_s) {
   auto& h = heard_[node];
+  h.busy_s = std::isfinite(busy_s) && busy_s > 0 ? busy_s : 0;
   if (error && !h.error) h.error_since = wall;
   h.wall = wall;
   h.error = error;
@@ -115,6 +116,9 @@ const Status& Supervisor::evaluate(double t, double wall) {
       if (wall - wall_start_ > cfg_.startup_grace) why = node + " never heard of (" + f1(wall - wall_start_) + " s)";
     } else if (wall - it->second.wall > cfg_.heartbeat_timeout) {
       why = node + " silent for " + f1(wall - it->second.wall) + " s (limit " + f1(cfg_.heartbeat_timeout) + " s)";
+    } else if (it->second.busy_s > cfg_.busy_timeout) {
+      // Alive (it beats) but stuck: its executor has been in one callback this long.
+      why = node + " stuck in one callback for " + f1(it->second.busy_s) + " s (limit " + f1(cfg_.busy_timeout) + " s)";
     } else if (it->second.error && wall - it->second.error_since > cfg_.error_timeout) {
       why = node + " in ERROR for " + f1(wall - it->second.error_since) + " s: " + it->second.reason;
     }

@@ -41,7 +41,7 @@ enum class Rule : uint8_t {
   MissionTimeout,  // a mission running for longer than mission_timeout
   WaterLeak,       // a leak sensor reports water
   LeakSensor,      // the leak sensors silent for longer than leak_timeout
-  Component,       // a watched component silent or in ERROR (level per component)
+  Component,       // a watched component silent, stuck in one callback, or in ERROR (level per component)
 };
 inline constexpr int kRuleCount = 10;
 const char* rule_name(Rule r);
@@ -57,6 +57,7 @@ struct Config {
   double leak_timeout = 5.0;       // [s]
   double heartbeat_timeout = 5.0;  // [s] wall clock: five missed 1 Hz heartbeats (a respawn takes 1-2 s)
   double error_timeout = 5.0;      // [s] wall clock: in ERROR this long
+  double busy_timeout = 5.0;       // [s] wall clock: one callback running this long (stuck; its heartbeat's busy_s)
   double startup_grace = 60.0;     // [s] wall clock: a watched component never heard of is missing after this
   double surface_depth = 0.3;      // [m] shallower than this: surfaced
   std::array<Level, kRuleCount> level{Level::EmergencySurface, Level::EmergencySurface, Level::AbortAndSurface,
@@ -91,7 +92,8 @@ class Supervisor {
   void on_pressure(double t, double depth);
   void on_leaks(double t, const std::vector<std::pair<std::string, bool>>& sensors);
   void on_mission(double t, bool running, double elapsed);
-  void on_heartbeat(double wall, const std::string& node, bool error, const std::string& reason);
+  // busy_s: how long the component's running callback had run when it beat (0: idle).
+  void on_heartbeat(double wall, const std::string& node, bool error, const std::string& reason, double busy_s = 0);
 
   // New limits and levels; what was heard and the level in force stay.
   void configure(Config c) { cfg_ = std::move(c); }
@@ -117,6 +119,7 @@ class Supervisor {
     double wall = 0;
     bool error = false;
     double error_since = 0;
+    double busy_s = 0;
     std::string reason;
   };
   std::map<std::string, Heard> heard_;
