@@ -3,7 +3,10 @@
 # runs each for a time budget from its seed corpus (tests/fuzz/corpus/<target>, plus the
 # repository's real files of that kind). A crash, leak, sanitizer report or escaped
 # exception stops the target and leaves its input in build-fuzz/findings/<target>/.
-#   tools/fuzz.sh [--seconds S | --runs N] [TARGET...]   targets: oculus mcap yaml (default: all)
+#   tools/fuzz.sh [--seconds S | --runs N] [TARGET...]
+#   targets: oculus mcap yaml launch typeobject reflect (default: all)
+# The code under test is built here with the sanitizers; launch, typeobject and reflect link
+# the rest (core, Cyclone) from the normal build in build/ (made first when missing).
 # --runs N: N inputs from seed 1, the same every time (what tools/test.sh runs); --seconds S
 # (default 60): for S seconds, a new random seed each time.
 set -euo pipefail
@@ -16,11 +19,11 @@ while [ $# -gt 0 ]; do
     --seconds) seconds="$2"; shift 2 ;;
     --seconds=*) seconds="${1#*=}"; shift ;;
     --runs) runs="$2"; shift 2 ;;
-    oculus|mcap|yaml) targets+=("$1"); shift ;;
-    *) echo "fuzz.sh: unknown argument '$1' (--seconds S, targets: oculus mcap yaml)" >&2; exit 2 ;;
+    oculus|mcap|yaml|launch|typeobject|reflect) targets+=("$1"); shift ;;
+    *) echo "fuzz.sh: unknown argument '$1' (--seconds S | --runs N, targets: oculus mcap yaml launch typeobject reflect)" >&2; exit 2 ;;
   esac
 done
-[ ${#targets[@]} -gt 0 ] || targets=(oculus mcap yaml)
+[ ${#targets[@]} -gt 0 ] || targets=(oculus mcap yaml launch typeobject reflect)
 
 tools/setup.sh >/dev/null
 SUDO=""
@@ -37,23 +40,34 @@ out=build-fuzz
 mkdir -p "$out"
 flags=(-std=c++20 -O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
        -Icomponents/base/include -Icomponents/recorder/include -Icomponents/recorder/src
-       -Icomponents/sonar_driver/include -Icomponents/sim/include -I/usr/include/eigen3)
-build() {  # name, sources..., then -- libs
+       -Icomponents/sonar_driver/include -Icomponents/sim/include -I/usr/include/eigen3
+       -Icomponents/core/include -Ibringup/include -Icomponents/introspection/include -Iidl/include -Ibuild/idl)
+# What the DDS-side targets link from the normal build.
+[ -f build/lib/libdockline_core.so ] || tools/build.sh
+built=(-Lbuild/lib -Wl,-rpath,"$PWD/build/lib")
+build() {  # name, [-Dflags] sources..., then -- libs
   local name=$1; shift
-  local srcs=() libs=()
-  while [ $# -gt 0 ] && [ "$1" != "--" ]; do srcs+=("$1"); shift; done
+  local srcs=() libs=() extra=()
+  while [ $# -gt 0 ] && [ "$1" != "--" ]; do
+    case "$1" in -*) extra+=("$1") ;; *) srcs+=("$1") ;; esac
+    shift
+  done
   [ $# -gt 0 ] && shift && libs=("$@")
   local bin="$out/fuzz_$name"
   local newest
   newest=$(ls -t "${srcs[@]}" tools/fuzz.sh tests/fuzz/*.hpp | head -1)
   if [ ! -x "$bin" ] || [ "$newest" -nt "$bin" ]; then
     echo "fuzz: building $bin"
-    clang++ "${flags[@]}" "${srcs[@]}" -o "$bin" "${libs[@]}"
+    clang++ "${flags[@]}" "${extra[@]}" "${srcs[@]}" -o "$bin" "${libs[@]}"
   fi
 }
 build oculus tests/fuzz/fuzz_oculus.cpp components/sonar_driver/src/oculus.cpp
 build mcap tests/fuzz/fuzz_mcap.cpp components/recorder/src/mcap_reader.cpp components/recorder/src/mcap_writer.cpp -- -lzstd -llz4 -lz
 build yaml tests/fuzz/fuzz_yaml.cpp components/sim/src/scenario.cpp components/base/src/params.cpp -- -lyaml-cpp
+build launch -DDOCKLINE_SOURCE_DIR="\"$PWD\"" tests/fuzz/fuzz_launch.cpp bringup/src/launch.cpp -- "${built[@]}" -ldockline_core -ldockline_base -ldockline_msgs -lddsc -lyaml-cpp
+build typeobject tests/fuzz/fuzz_typeobject.cpp components/introspection/src/type_object.cpp components/introspection/src/dynamic_type.cpp \
+  components/introspection/src/dynamic_cdr.cpp components/introspection/src/value_format.cpp -- "${built[@]}" -ldockline_msgs -lddsc
+build reflect tests/fuzz/fuzz_reflect.cpp idl/reflect_print.cpp build/idl/generated/dockline_msgs_reflection.cpp -- "${built[@]}" -ldockline_msgs -lddsc
 
 status=0
 for t in "${targets[@]}"; do
@@ -61,6 +75,9 @@ for t in "${targets[@]}"; do
     oculus) seeds=(tests/fuzz/corpus/oculus tests/data/oculus) ;;
     mcap) seeds=(tests/fuzz/corpus/mcap) ;;
     yaml) seeds=(tests/fuzz/corpus/yaml config/scenarios config tests/data) ;;
+    launch) seeds=(tests/fuzz/corpus/launch bringup tests/data) ;;
+    typeobject) seeds=(tests/fuzz/corpus/typeobject) ;;
+    reflect) seeds=(tests/fuzz/corpus/reflect) ;;
   esac
   mkdir -p "$out/corpus/$t" "$out/findings/$t"
   if [ -n "$runs" ]; then budget=(-runs="$runs" -seed=1); what="$runs runs from seed 1"

@@ -32,9 +32,19 @@ struct Value {
   std::string s;                         // String, Enum (literal name, or the number when unknown)
   bool is_sequence = false;              // List: a sequence (elided when long), else an array
   std::vector<Value> items;              // List
-  std::vector<std::pair<std::string, Value>> fields;  // Struct (unions too: "_d" and the case)
+  // Struct (unions too: "_d" and the case): name and value, pair-like. Not a std::pair:
+  // std::pair<std::string, Value> needs Value complete where this member is declared
+  // (clang with libstdc++ refuses it; gcc instantiates later and accepts it).
+  struct Field;
+  std::vector<Field> fields;
 
   const Value* field(const std::string& name) const;  // nullptr if absent
+};
+
+struct Value::Field {
+  Field(std::string name, Value value) : first(std::move(name)), second(std::move(value)) {}
+  std::string first;  // member name
+  Value second;
 };
 
 // Decodes one sample: `data` starts with the 4-byte encapsulation header (CDR_LE/BE,
