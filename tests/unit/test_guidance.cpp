@@ -212,6 +212,27 @@ TEST_CASE("retries exhausted end in FAILED at the safe position and depth") {
   CHECK(w.last.safety);
 }
 
+TEST_CASE("a start beside the dock (a guidance respawned under it) backs off to search, then docks") {
+  // Before: GOTO was already within near_standoff, failed at once, and three quick
+  // retries ended in FAILED ("reached the last known dock position without a sonar
+  // detection"), as a respawned guidance did under the dock in the fault campaign.
+  KinematicWorld w;
+  w.veh = Eigen::Vector3d(-1.2, 0.3, 3.0);
+  w.fls = w.led = w.aruco = false;  // beneath the component nothing sees it
+  w.seq.command(Command::Start, 0);
+  w.step();
+  CHECK(w.seq.state() == State::Goto);
+  CHECK_THAT(w.seq.last_reason(), Catch::Contains("m from the last known dock position: backing off 10 m to search for it"));
+  // It first goes away from the dock, on its own side, to the safe standoff...
+  REQUIRE(w.run_until([&] { return (w.veh - w.dock).head<2>().norm() > 9.5; }, 300));
+  CHECK(w.veh.x() < -9.0);
+  CHECK(w.seq.retries() == 0);
+  w.fls = w.led = w.aruco = true;
+  // ...then approaches as from any start, and docks.
+  REQUIRE(w.reach(State::Recovered));
+  CHECK(w.seq.retries() == 0);
+}
+
 TEST_CASE("an abort command wins in any state and the request goes out at safety priority") {
   for (State at : {State::Goto, State::FlsDetect, State::Handshake, State::TrackEm, State::MissionComplete}) {
     KinematicWorld w;

@@ -176,6 +176,7 @@ class DockingSequence {
   double in_tolerance_since_ = -1;
   double miss_since_ = -1;                 // MISSION_COMPLETE: since when the lift looks missed
   bool pending_entry_ = false;             // record the entry position at the next step
+  bool first_goto_step_ = false;           // the first GOTO step after START: too close to search?
 };
 
 // The transitions drawn by `dockline guidance graph` (from, to, label).
