@@ -61,13 +61,14 @@ build() {  # name, [-Dflags] sources..., then -- libs
     clang++ "${flags[@]}" "${extra[@]}" "${srcs[@]}" -o "$bin" "${libs[@]}"
   fi
 }
-build oculus tests/fuzz/fuzz_oculus.cpp components/sonar_driver/src/oculus.cpp
-build mcap tests/fuzz/fuzz_mcap.cpp components/recorder/src/mcap_reader.cpp components/recorder/src/mcap_writer.cpp -- -lzstd -llz4 -lz
-build yaml tests/fuzz/fuzz_yaml.cpp components/sim/src/scenario.cpp components/base/src/params.cpp -- -lyaml-cpp
-build launch -DDOCKLINE_SOURCE_DIR="\"$PWD\"" tests/fuzz/fuzz_launch.cpp bringup/src/launch.cpp -- "${built[@]}" -ldockline_core -ldockline_base -ldockline_msgs -lddsc -lyaml-cpp
-build typeobject tests/fuzz/fuzz_typeobject.cpp components/introspection/src/type_object.cpp components/introspection/src/dynamic_type.cpp \
+want() { [[ " ${targets[*]} " == *" $1 "* ]]; }  # only the targets asked for are built
+want oculus && build oculus tests/fuzz/fuzz_oculus.cpp components/sonar_driver/src/oculus.cpp
+want mcap && build mcap tests/fuzz/fuzz_mcap.cpp components/recorder/src/mcap_reader.cpp components/recorder/src/mcap_writer.cpp -- -lzstd -llz4 -lz
+want yaml && build yaml tests/fuzz/fuzz_yaml.cpp components/sim/src/scenario.cpp components/base/src/params.cpp -- -lyaml-cpp
+want launch && build launch -DDOCKLINE_SOURCE_DIR="\"$PWD\"" tests/fuzz/fuzz_launch.cpp bringup/src/launch.cpp -- "${built[@]}" -ldockline_core -ldockline_base -ldockline_msgs -lddsc -lyaml-cpp
+want typeobject && build typeobject tests/fuzz/fuzz_typeobject.cpp components/introspection/src/type_object.cpp components/introspection/src/dynamic_type.cpp \
   components/introspection/src/dynamic_cdr.cpp components/introspection/src/value_format.cpp -- "${built[@]}" -ldockline_msgs -lddsc
-build reflect tests/fuzz/fuzz_reflect.cpp idl/reflect_print.cpp build/idl/generated/dockline_msgs_reflection.cpp -- "${built[@]}" -ldockline_msgs -lddsc
+want reflect && build reflect tests/fuzz/fuzz_reflect.cpp idl/reflect_print.cpp build/idl/generated/dockline_msgs_reflection.cpp -- "${built[@]}" -ldockline_msgs -lddsc
 
 status=0
 for t in "${targets[@]}"; do

@@ -1,5 +1,7 @@
 #include "dockline/bringup/launch.hpp"
 
+#include "dockline/base/yaml_file.hpp"
+
 #include <unistd.h>
 
 #include <climits>
@@ -463,12 +465,9 @@ void Parser::parse_file(const std::string& path, const std::map<std::string, std
   }
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::ParserException& e) {
-    errors.push_back(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
-    return;
-  } catch (const YAML::Exception& e) {
-    errors.push_back(path + ": cannot read: " + e.what());
+    root = load_yaml_file(path, top ? "launch file" : "included launch file");
+  } catch (const Error& e) {
+    errors.push_back(prefix + e.what());
     return;
   }
   Scope s{path, given};

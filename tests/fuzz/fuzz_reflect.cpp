@@ -68,6 +68,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const bool little = (enc & 1) != 0;
   const uint32_t xcdr = enc >= 6 ? 2 : 1;
   std::vector<char> payload(data + 5, data + size);  // normalised in place
+  payload.reserve(1);  // never a null pointer, even when empty (the normaliser's nonnull)
   uint32_t off = 0;
   const bool bswap = little != (DDSRT_ENDIAN == DDSRT_LITTLE_ENDIAN);
   if (!dds_stream_normalize_data(payload.data(), &off, static_cast<uint32_t>(payload.size()), bswap, xcdr, t.desc->m_ops))

@@ -7,6 +7,8 @@
 
 #include <cmath>
 #include <map>
+#include <atomic>
+#include <thread>
 #include <mutex>
 
 #include "dockline/core/pubsub.hpp"
@@ -355,4 +357,79 @@ TEST_CASE("a foreign writer's non-finite navigation, estimate and detections are
   f.signal(SIGINT);
   CHECK(g.wait_exit(20) == 0);
   CHECK(f.wait_exit(20) == 0);
+}
+
+TEST_CASE("the winch controller drops and counts a foreign writer's non-finite depth and drum feedback",
+          "[exceptions][malformed][winch]") {
+  // The dock's winch controller (bringup/dock.launch.yaml in its own namespace): it must
+  // never hold a NaN depth or move the drum on a NaN payout.
+  namespace m = topics::m;
+  const std::string ns = unique("badw"), node = "/" + ns + "/winch_controller";
+  Watch w;
+  Child dock({dockline_bin(), "launch", source_dir() + "/bringup/dock.launch.yaml", "ns:=" + ns}, product_plugin_env());
+  REQUIRE(wait_until([&] { return w.get(node) != nullptr; }, 30));
+  Executor e("obs", Runtime::get().clock());
+  std::mutex mx;
+  std::vector<double> depths;
+  Subscription<m::WinchStatus> st("/" + ns + "/winch/status", topics::kWinchStatus.qos, e,
+                                  [&](const MsgPtr<m::WinchStatus>& s) {
+                                    std::lock_guard lk(mx);
+                                    depths.push_back(s->component_depth);
+                                  });
+  e.start_thread();
+  Publisher<m::Pressure> pressure("/" + ns + "/component/pressure", topics::kComponentPressure.qos);
+  Publisher<m::WinchFeedback> feedback("/" + ns + "/winch/feedback", topics::kWinchFeedback.qos);
+  REQUIRE(pressure.wait_for_readers(1, 20));
+  REQUIRE(feedback.wait_for_readers(1, 20));
+  auto send_depth = [&](double d) {
+    auto p = make_msg<m::Pressure>();
+    p->header.stamp_ns = Clock::wall_ns();
+    set_string(p->header.frame_id, "bar02");
+    p->depth = d;
+    pressure.publish(std::move(p));
+  };
+  // Good depths all along (the Bar02 at 20 Hz): the controller's depth follows them.
+  std::atomic<bool> stop{false};
+  std::thread bar02([&] {
+    while (!stop) {
+      send_depth(2.0);
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  });
+  REQUIRE(wait_until([&] {
+    std::lock_guard lk(mx);
+    return !depths.empty() && std::abs(depths.back() - 2.0) < 0.01;
+  }, 20, 0.05));
+  std::size_t good_from;
+  {
+    std::lock_guard lk(mx);
+    good_from = depths.size() - 1;
+  }
+  const uint64_t d0 = w.get(node)->dropped;
+  send_depth(NAN);
+  auto f = make_msg<m::WinchFeedback>();
+  f->header.stamp_ns = Clock::wall_ns();
+  set_string(f->header.frame_id, "winch");
+  f->payout = NAN, f->line_speed = 0, f->line_pull = 60;
+  feedback.publish(std::move(f));
+  auto g = make_msg<m::WinchFeedback>();  // a leak flag with no compartment name
+  g->header.stamp_ns = Clock::wall_ns();
+  set_string(g->header.frame_id, "winch");
+  g->payout = 2, g->line_speed = 0, g->line_pull = 60;
+  seq_resize(g->leaks, 1)[0] = true;
+  feedback.publish(std::move(g));
+  CHECK(wait_until([&] { return w.get(node)->dropped >= d0 + 3; }, 20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  stop = true;
+  bar02.join();
+  // Never held: every status since the good depth arrived shows it, never the NaN.
+  {
+    std::lock_guard lk(mx);
+    REQUIRE(depths.size() > good_from + 2);
+    for (std::size_t i = good_from; i < depths.size(); ++i) CHECK(std::abs(depths[i] - 2.0) < 0.01);
+  }
+  CHECK_THAT(dock.output(), Catch::Contains("component/pressure") && Catch::Contains("non-finite depth"));
+  e.stop();
+  dock.signal(SIGINT);
+  CHECK(dock.wait_exit(30).has_value());
 }

@@ -223,7 +223,8 @@ TEST_CASE("every input in the fuzz corpora (the libFuzzer findings among them) l
           "[fuzz][regression]") {
   // tests/fuzz/corpus: tools/fuzz.sh's seeds, and each input it ever found a fault with
   // (regression-*): a std::length_error in the MCAP reader, a stack-use-after-scope in
-  // the parameter-file loader.
+  // the parameter-file loader, a std::ios_base::failure from a launch file naming a
+  // directory as its parameter file.
   namespace fs = std::filesystem;
   const fs::path root = fs::path(testing::source_dir()) / "tests/fuzz/corpus";
   int files = 0;
@@ -233,6 +234,16 @@ TEST_CASE("every input in the fuzz corpora (the libFuzzer findings among them) l
     try {
       recorder::mcap::Reader r(e.path().string());
       r.for_each([](const recorder::mcap::MessageView&) { return true; });
+    } catch (const Error&) {
+    }
+  }
+  for (const auto& e : fs::directory_iterator(root / "launch")) {
+    ++files;
+    INFO(e.path());
+    bringup::LoadOptions o;
+    o.check_components = false;
+    try {
+      (void)bringup::load_launch(e.path().string(), o);
     } catch (const Error&) {
     }
   }

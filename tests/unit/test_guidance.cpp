@@ -222,10 +222,10 @@ TEST_CASE("a start beside the dock (a guidance respawned under it) backs off to 
   w.seq.command(Command::Start, 0);
   w.step();
   CHECK(w.seq.state() == State::Goto);
-  CHECK_THAT(w.seq.last_reason(), Catch::Contains("m from the last known dock position: backing off 10 m to search for it"));
-  // It first goes away from the dock, on its own side, to the safe standoff...
-  REQUIRE(w.run_until([&] { return (w.veh - w.dock).head<2>().norm() > 9.5; }, 300));
-  CHECK(w.veh.x() < -9.0);
+  CHECK_THAT(w.seq.last_reason(), Catch::Contains("having started close to it: backing off 15 m to search for it"));
+  // It first goes away from the dock, on its own side, to the search standoff...
+  REQUIRE(w.run_until([&] { return (w.veh - w.dock).head<2>().norm() > 14.5; }, 300));
+  CHECK(w.veh.x() < -14.0);
   CHECK(w.seq.retries() == 0);
   w.fls = w.led = w.aruco = true;
   // ...then approaches as from any start, and docks.

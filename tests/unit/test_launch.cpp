@@ -95,6 +95,17 @@ TEST_CASE("YAML syntax errors give file:line", "[launch]") {
   CHECK(has(errs, "YAML syntax error"));
 }
 
+TEST_CASE("an include or a parameter file that is a directory is an error with its line, not an escaped stream error",
+          "[launch]") {
+  TempDir d;
+  auto errs = errors_of(d, "launch:\n  - include: {file: " + d.path() + "}\n");
+  CHECK(has(errs, "bad.launch.yaml:2: "));
+  CHECK(has(errs, d.path() + ": cannot read included launch file: it is a directory"));
+  auto errs2 = errors_of(d, "launch:\n  - container:\n      name: c\n      components:\n        - {type: t, name: n, params_file: " +
+                                d.path() + "}\n");
+  CHECK(has(errs2, ": cannot read parameter file: it is a directory"));
+}
+
 TEST_CASE("unknown keys and actions are named with their line", "[launch]") {
   TempDir d;
   auto errs = errors_of(d, R"Y(launch:

@@ -103,6 +103,9 @@ TEST_CASE("malformed parameter files name the file and line", "[params]") {
   CHECK_THROWS_WITH(load_param_file(d.write("b.yaml", "n:\n  params: {}\n"), "/n"),
                     Catch::Contains("b.yaml:1: section 'n' has no 'ros__parameters' map"));
   CHECK_THROWS_WITH(load_param_file(d.path() + "/missing.yaml", "/n"), Catch::Contains("cannot read"));
+  // A directory (tools/fuzz.sh's launch target found it: the stream's own
+  // std::ios_base::failure escaped every loader) is named as such.
+  CHECK_THROWS_WITH(load_param_file(d.path(), "/n"), Catch::Contains(d.path() + ": cannot read parameter file: it is a directory"));
 }
 
 TEST_CASE("runtime set checks type, range, read-only and the component's validator", "[params]") {

@@ -1,5 +1,7 @@
 #include "dockline/base/params.hpp"
+#include "dockline/base/yaml_file.hpp"
 
+#include <filesystem>
 #include <charconv>
 #include <cmath>
 #include <sstream>
@@ -334,15 +336,29 @@ std::vector<ParamAssignment> flatten_params(const YAML::Node& map, const std::st
   return out;
 }
 
-std::vector<ParamAssignment> load_param_file(const std::string& path, const std::string& fqn) {
-  YAML::Node root;
+YAML::Node load_yaml_file(const std::string& path, const std::string& what) {
+  std::error_code ec;
+  const auto st = std::filesystem::status(path, ec);
+  if (!ec && std::filesystem::exists(st) && !std::filesystem::is_regular_file(st))
+    // Reading a directory throws std::ios_base::failure from inside the stream; a FIFO
+    // or a device would block or never end.
+    throw Error(path + ": cannot read " + what + ": " +
+                (std::filesystem::is_directory(st) ? "it is a directory" : "it is not a regular file"));
   try {
-    root = YAML::LoadFile(path);
+    return YAML::LoadFile(path);
   } catch (const YAML::BadFile&) {
-    throw Error(path + ": cannot read parameter file");
+    throw Error(path + ": cannot read " + what);
   } catch (const YAML::ParserException& e) {
     throw Error(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw Error(path + ": cannot read " + what + ": " + e.what());
+  } catch (const std::ios_base::failure& e) {
+    throw Error(path + ": cannot read " + what + ": " + e.what());
   }
+}
+
+std::vector<ParamAssignment> load_param_file(const std::string& path, const std::string& fqn) {
+  const YAML::Node root = load_yaml_file(path, "parameter file");
   std::vector<ParamAssignment> wildcard, specific;
   if (root.IsNull()) return {};
   if (!root.IsMap()) throw Error(where_of(path, root) + ": a parameter file is a map of <node>: {ros__parameters: {...}}");

@@ -81,6 +81,7 @@ std::optional<std::string> DockingSequence::command(Command c, double t, const s
       dock_ref_ = last_known_;
       started_ = t;
       first_goto_step_ = true;
+      started_close_ = false;
       go(State::Goto, t, "start: go to the last known dock position");
       return std::nullopt;
     case Command::Abort:
@@ -249,26 +250,31 @@ Request DockingSequence::goto_(const Observation& o, bool dock) {
     return step(o);
   }
   Eigen::Vector3d g(last_known_.x(), last_known_.y(), cfg_.approach_depth);
+  // Started close to where the dock is believed (an operator's start beside it, or a
+  // guidance respawned under it): the sonar may have had no time to find it (the briefing
+  // may be metres off), and GOTO would fail at the dock position, retry after retry. Once,
+  // such a start backs off to search_standoff on this side first (under the component if
+  // need be: way_back), at the approach depth, and approaches from there.
   if (first_goto_step_ && o.nav_valid) {
     first_goto_step_ = false;
-    // Started within near_standoff of where the dock is believed (an operator's start
-    // beside it, or a guidance respawned mid-mission): the sonar cannot find it from here,
-    // and GOTO would fail at once, retry after retry. Back off first to safe_standoff on
-    // this side (under the component if need be: way_back), at the approach depth, and
-    // approach from there.
-    if (hdist(o.position, g) < cfg_.near_standoff) {
-      Eigen::Vector2d away = (o.position - last_known_).head<2>();
-      if (away.norm() < 0.3) away = Eigen::Vector2d(-1, 0);  // on top of it: any side
-      away.normalize();
-      backoff_ = Eigen::Vector3d(last_known_.x() + cfg_.safe_standoff * away.x(),
-                                 last_known_.y() + cfg_.safe_standoff * away.y(), cfg_.approach_depth);
-      dock_ref_ = last_known_;
-      approach_yaw_ = std::atan2(-away.y(), -away.x());
-      go(State::Goto, o.t, "started " + fmt(hdist(o.position, g)) + " m from the last known dock position: backing off " +
-                               fmt(cfg_.safe_standoff) + " m to search for it");
-      entry_pos_[idx(State::Goto)] = backoff_;  // where a retry of GOTO goes back to
-      return step(o);
-    }
+    started_close_ = hdist(o.position, g) < cfg_.search_standoff;
+  }
+  if (started_close_ && hdist(o.position, g) < cfg_.near_standoff) {
+    started_close_ = false;
+    Eigen::Vector2d away = (o.position - last_known_).head<2>();
+    if (away.norm() < 0.3) away = Eigen::Vector2d(-1, 0);  // on top of it: any side
+    away.normalize();
+    // At the deeper of this depth and the approach depth: a vehicle that was beneath the
+    // component (where the dock truly is may be metres from the briefing) stays beneath it.
+    backoff_ = Eigen::Vector3d(last_known_.x() + cfg_.search_standoff * away.x(),
+                               last_known_.y() + cfg_.search_standoff * away.y(),
+                               std::max(o.position.z(), cfg_.approach_depth));
+    dock_ref_ = last_known_;
+    approach_yaw_ = std::atan2(-away.y(), -away.x());
+    go(State::Goto, o.t, "at the last known dock position without a sonar detection, having started close to it: backing off " +
+                             fmt(cfg_.search_standoff) + " m to search for it");
+    entry_pos_[idx(State::Goto)] = backoff_;  // where a retry of GOTO goes back to
+    return step(o);
   }
   if (hdist(o.position, g) < cfg_.near_standoff) {
     fail(o, "reached the last known dock position without a sonar detection");

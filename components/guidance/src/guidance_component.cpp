@@ -32,6 +32,7 @@ class GuidanceComponent : public dockline::Component {
         .add_double("near_speed", 0.3, "m/s", "speed limit in BULB_DETECT and ARUCO_DETECT").range(0.02, 1.0)
         .add_double("close_speed", 0.1, "m/s", "speed limit from HANDSHAKE on (paper: contacts at 0.5 m/s)").range(0.01, 0.1)
         .add_double("near_standoff", 5.0, "m", "FLS_DETECT stops this far short of the dock").range(1, 50)
+        .add_double("search_standoff", 15.0, "m", "a mission started closer than this to the last known dock position (a respawned guidance under the dock) that reaches it without a sonar detection backs off this far once to search").range(1, 200)
         .add_double("handshake_distance", 2.5, "m", "handshake position in front of the component").range(1, 5)
         .add_double("handshake_tolerance", 0.25, "m", "handshake position reached").range(0.05, 2)
         .add_double("handshake_hold", 5.0, "s", "steady ArUco fixes at the handshake before DESCEND").range(0, 60)
@@ -151,6 +152,7 @@ class GuidanceComponent : public dockline::Component {
     c.dock_search_radius = d("dock_search_radius");
     c.far_speed = d("far_speed"), c.near_speed = d("near_speed"), c.close_speed = d("close_speed");
     c.near_standoff = d("near_standoff");
+    c.search_standoff = d("search_standoff");
     c.handshake_distance = d("handshake_distance"), c.handshake_tolerance = d("handshake_tolerance");
     c.handshake_hold = d("handshake_hold");
     c.below_offset = d("below_offset"), c.magnet_below_centre = d("magnet_below_centre");

@@ -1,5 +1,7 @@
 #include "dockline/sim/scenario.hpp"
 
+#include "dockline/base/yaml_file.hpp"
+
 #include <cmath>
 
 #include "dockline/base/error.hpp"
@@ -70,14 +72,7 @@ const ParamSchema& scenario_schema() {
 }
 
 Scenario load_scenario(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw Error(path + ": cannot read scenario file");
-  } catch (const YAML::ParserException& e) {
-    throw Error(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
-  }
+  const YAML::Node root = load_yaml_file(path, "scenario file");
   if (!root.IsMap()) throw Error(path + ":1: a scenario is a map of sections (vehicle, dock, current, ...)");
   Params p(scenario_schema(), flatten_params(root, path), "scenario");
   auto pair = [&](const std::string& key, Eigen::Vector2d& out) {

@@ -169,8 +169,21 @@ class WinchControllerComponent : public Component {
       if (!r.accepted) return r.reason;
       return std::nullopt;
     });
-    ctx.subscribe(topics::kWinchFeedback, [this](const MsgPtr<m::WinchFeedback>& f) { hw_.on_feedback(*f); });
-    ctx.subscribe(topics::kComponentPressure, [this](const MsgPtr<m::Pressure>& pr) { hw_.on_pressure(*pr); });
+    // Malformed samples (issue 16; e.g. a foreign writer under our names) are dropped and
+    // counted, never acted on. NaN is the IDL's "unknown" only where a unit says so
+    // (platform heave rate, battery voltage, temperature); the drum's own measurements and
+    // the depth the loop holds must be numbers.
+    ctx.subscribe(topics::kWinchFeedback, [this](const MsgPtr<m::WinchFeedback>& f) {
+      if (!std::isfinite(f->payout) || !std::isfinite(f->line_speed) || !std::isfinite(f->line_pull))
+        return ctx_.reject_input("winch/feedback", "a non-finite payout, line speed or line pull");
+      if (f->leaks._length != f->leak_names._length)
+        return ctx_.reject_input("winch/feedback", "leaks and leak_names of different lengths");
+      hw_.on_feedback(*f);
+    });
+    ctx.subscribe(topics::kComponentPressure, [this](const MsgPtr<m::Pressure>& pr) {
+      if (!std::isfinite(pr->depth)) return ctx_.reject_input("component/pressure", "a non-finite depth");
+      hw_.on_pressure(*pr);
+    });
     ctx.subscribe(topics::kWinchCommand, [this](const MsgPtr<m::WinchCommand>& c) { on_command(*c); });
     ctx.log().info("limits: depth {:.2f}..{:.2f} m, payout {:.2f}..{:.2f} m (cable {:.1f} m), line pull {:.0f}..{:.0f} N "
                    "(cable rating {:.0f} N), pressure timeout {:.2f} s; start {} at {:.2f} m",

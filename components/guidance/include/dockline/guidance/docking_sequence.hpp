@@ -40,6 +40,7 @@ struct Config {
   double near_speed = 0.3;                     // [m/s] BULB_DETECT and ARUCO_DETECT
   double close_speed = 0.1;                    // [m/s] HANDSHAKE onwards (paper §6: contacts at 0.5 m/s)
   double near_standoff = 5.0;                  // [m] FLS_DETECT stops this far short of the dock
+  double search_standoff = 15.0;               // [m] a START closer than this that reaches the dock position unseen backs off this far once
   double handshake_distance = 2.5;             // [m] handshake position in front of the component
   double handshake_tolerance = 0.25;           // [m]
   double handshake_hold = 5.0;                 // [s] steady ArUco fixes before DESCEND
@@ -176,7 +177,8 @@ class DockingSequence {
   double in_tolerance_since_ = -1;
   double miss_since_ = -1;                 // MISSION_COMPLETE: since when the lift looks missed
   bool pending_entry_ = false;             // record the entry position at the next step
-  bool first_goto_step_ = false;           // the first GOTO step after START: too close to search?
+  bool first_goto_step_ = false;           // the first GOTO step after START: did it start close?
+  bool started_close_ = false;             // within search_standoff of the last known dock, not backed off yet
 };
 
 // The transitions drawn by `dockline guidance graph` (from, to, label).
