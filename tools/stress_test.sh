@@ -39,7 +39,7 @@ for i in $(seq 1 "$n"); do
     passes=$((passes + 1))
     grep -E "tests passed|Total Test time" "$log" | sed 's/^/  /'
   else
-    failed=$(grep -E "^\s+[0-9]+ - " "$log" | sed -E 's/^\s+[0-9]+ - ([^ ]+).*/\1/' | tr '\n' ',' | sed 's/,$//')
+    failed=$(grep -E "^\s+[0-9]+ - " "$log" | sed -E 's/^\s+[0-9]+ - (.*) \([A-Za-z ]+\)\s*$/\1/' | tr '\n' ';' | sed 's/;$//')
     grep -E "tests passed|Total Test time|FAILED|Failed" "$log" | tail -20 | sed 's/^/  /'
     break
   fi
