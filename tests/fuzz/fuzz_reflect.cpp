@@ -22,39 +22,12 @@
 #include <vector>
 
 #include "dockline/reflect.hpp"
-
-namespace {
+#include "fuzz_type_seeds.hpp"
 
 using dockline::reflect::TypeInfo;
 
-void write_seeds(const char* dir) {
-  int i = 0;
-  for (const TypeInfo* t : dockline::reflect::all_types()) {
-    // A zero sample: Cyclone serializes its null strings and empty sequences as empty.
-    std::vector<unsigned char> sample(t->size, 0);
-    dds_ostream_t os;
-    dds_ostream_init(&os, 0, 1);
-    dds_stream_write(&os, reinterpret_cast<const char*>(sample.data()), t->desc->m_ops);
-    std::string bytes(1, static_cast<char>(i));
-    bytes += std::string("\x00\x01\x00\x00", 4);
-    bytes.append(reinterpret_cast<const char*>(os.m_buffer), os.m_index);
-    dds_ostream_fini(&os);
-    const std::string path = std::string(dir) + "/" + t->c_name;
-    if (FILE* f = std::fopen(path.c_str(), "wb")) {
-      std::fwrite(bytes.data(), 1, bytes.size(), f);
-      std::fclose(f);
-    }
-    ++i;
-  }
-}
-
-}  // namespace
-
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  if (const char* dir = std::getenv("DOCKLINE_FUZZ_SEEDS")) {
-    write_seeds(dir);
-    std::exit(0);
-  }
+  write_type_seeds_if_asked([](std::size_t i) { return std::string(1, static_cast<char>(i)); });
   return 0;
 }
 

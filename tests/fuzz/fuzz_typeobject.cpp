@@ -39,37 +39,12 @@
 #include "dockline/introspection/dynamic_type.hpp"
 #include "dockline/introspection/type_object.hpp"
 #include "dockline/reflect.hpp"
+#include "fuzz_type_seeds.hpp"
 
 namespace di = dockline::introspection;
 using dockline::reflect::TypeInfo;
 
 namespace {
-
-std::string default_sample(const TypeInfo& t) {
-  std::vector<unsigned char> sample(t.size, 0);
-  dds_ostream_t os;
-  dds_ostream_init(&os, 0, 1);
-  dds_stream_write(&os, reinterpret_cast<const char*>(sample.data()), t.desc->m_ops);
-  std::string bytes("\x00\x01\x00\x00", 4);
-  bytes.append(reinterpret_cast<const char*>(os.m_buffer), os.m_index);
-  dds_ostream_fini(&os);
-  return bytes;
-}
-
-void write_seeds(const char* dir) {
-  const auto types = dockline::reflect::all_types();
-  for (std::size_t i = 0; i < types.size(); ++i) {
-    std::string bytes;
-    bytes += static_cast<char>(i);
-    bytes += '\0';  // no mutation
-    bytes += default_sample(*types[i]);
-    const std::string path = std::string(dir) + "/" + types[i]->c_name;
-    if (FILE* f = std::fopen(path.c_str(), "wb")) {
-      std::fwrite(bytes.data(), 1, bytes.size(), f);
-      std::fclose(f);
-    }
-  }
-}
 
 // A dockline type's own type objects, deserialised once (trusted: idlc wrote them).
 struct Idlc {
@@ -104,10 +79,8 @@ bool same_hash(const DDS_XTypes_TypeIdentifier& a, const DDS_XTypes_TypeIdentifi
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  if (const char* dir = std::getenv("DOCKLINE_FUZZ_SEEDS")) {
-    write_seeds(dir);
-    std::exit(0);
-  }
+  // No mutation: the type's own type objects and its default sample.
+  write_type_seeds_if_asked([](std::size_t i) { return std::string{static_cast<char>(i), '\0'}; });
   return 0;
 }
 
