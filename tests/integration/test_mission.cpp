@@ -243,6 +243,23 @@ TEST_CASE("guidance graph draws the state machine as PNG and as Graphviz text", 
   CHECK_THAT(text, Catch::Contains("TRACK_EM -> MISSION_COMPLETE"));
 }
 
+namespace {
+// The short mission with one injected fault (`mission run --fault SPEC`): its output and
+// the fields of its result line.
+struct FaultRun {
+  std::string output;
+  std::map<std::string, std::string> kv;
+};
+FaultRun short_mission_with_fault(const std::string& spec, const std::string& report) {
+  Child c({dockline_bin(), "mission", "run", "--scenario", source_dir() + "/tests/data/mission_short.yaml", "--report",
+           report, "--timeout", "600", "--fault", spec});
+  c.wait_exit(700);
+  FaultRun r{c.output(), {}};
+  r.kv = values_of(last_line_starting(r.output, "mission result="));
+  return r;
+}
+}  // namespace
+
 TEST_CASE("a stuck guidance cannot hold the vehicle down: the safety supervisor surfaces it itself",
           "[mission][sil][safety]") {
   CameraLock camera;
@@ -250,17 +267,14 @@ TEST_CASE("a stuck guidance cannot hold the vehicle down: the safety supervisor 
   const std::string report = dir.path() + "/report";
   // The navigation process (fusion, EM locator, guidance) stopped 20 s in, for good: in
   // lockstep the world waits for it until its deadline, then goes on without it.
-  Child c({dockline_bin(), "mission", "run", "--scenario", source_dir() + "/tests/data/mission_short.yaml", "--report",
-           report, "--timeout", "600", "--fault", "hang:/vehicle/guidance@20+600"});
-  c.wait_exit(700);
-  INFO(c.output());
-  const auto kv = values_of(last_line_starting(c.output(), "mission result="));
+  const auto [output, kv] = short_mission_with_fault("hang:/vehicle/guidance@20+600", report);
+  INFO(output);
   REQUIRE(kv.count("safety"));
   CHECK(kv.at("safety") == "abort_and_surface");
   CHECK(kv.at("surfaced") == "1");
   CHECK(kv.at("result") != "docked");
   CHECK(std::stod(kv.at("truth_depth_m")) < 0.5);  // the truth agrees: at the surface
-  CHECK_THAT(c.output(), Catch::Contains("mission: fault: hang:/vehicle/guidance@20+600: SIGSTOP to /vehicle/guidance's process") &&
+  CHECK_THAT(output, Catch::Contains("mission: fault: hang:/vehicle/guidance@20+600: SIGSTOP to /vehicle/guidance's process") &&
                              Catch::Contains("component: /vehicle/guidance silent for"));
   YAML::Node j = YAML::LoadFile(report + "/metrics.json");
   CHECK(j["safety"].as<std::string>() == "abort_and_surface");
@@ -276,36 +290,30 @@ TEST_CASE("guidance stuck in one callback while its process goes on: the supervi
   // Runtime fault injection (fault.stall): guidance's executor sleeps in one callback for
   // 40 s from 20 s on. Its heartbeats go on, saying busy; in lockstep the world waits for
   // the navigation process until its 20 s deadline, then goes on without it.
-  Child c({dockline_bin(), "mission", "run", "--scenario", source_dir() + "/tests/data/mission_short.yaml", "--report",
-           dir.path() + "/report", "--timeout", "600", "--fault", "stall:/vehicle/guidance@20+40"});
-  c.wait_exit(700);
-  INFO(c.output());
-  const auto kv = values_of(last_line_starting(c.output(), "mission result="));
+  const auto [output, kv] = short_mission_with_fault("stall:/vehicle/guidance@20+40", dir.path() + "/report");
+  INFO(output);
   REQUIRE(kv.count("safety"));
   CHECK(kv.at("safety") == "abort_and_surface");
   CHECK(kv.at("surfaced") == "1");
   CHECK(kv.at("result") != "docked");
   CHECK(std::stod(kv.at("truth_depth_m")) < 0.5);
   // Seen as stuck (busy), not as silent: its heartbeats kept coming.
-  CHECK_THAT(c.output(), Catch::Contains("mission: fault: stall:/vehicle/guidance@20+40: /vehicle/guidance stalled in a callback at 20") &&
+  CHECK_THAT(output, Catch::Contains("mission: fault: stall:/vehicle/guidance@20+40: /vehicle/guidance stalled in a callback at 20") &&
                              Catch::Contains("component: /vehicle/guidance stuck in one callback for"));
 }
 
 TEST_CASE("water in the vehicle's battery compartment: guidance aborts and the vehicle surfaces", "[mission][sil][safety]") {
   CameraLock camera;
   TempDir dir;
-  Child c({dockline_bin(), "mission", "run", "--scenario", source_dir() + "/tests/data/mission_short.yaml", "--report",
-           dir.path() + "/report", "--timeout", "600", "--fault", "param:/sim/world:vehicle_leaks=[battery]@15"});
-  c.wait_exit(700);
-  INFO(c.output());
-  const auto kv = values_of(last_line_starting(c.output(), "mission result="));
+  const auto [output, kv] = short_mission_with_fault("param:/sim/world:vehicle_leaks=[battery]@15", dir.path() + "/report");
+  INFO(output);
   REQUIRE(kv.count("safety"));
   CHECK(kv.at("safety") == "emergency_surface");
   CHECK(kv.at("guidance") == "ABORTED");  // the supervisor's ABORT reached it
   CHECK(kv.at("result") == "aborted");
   CHECK(kv.at("surfaced") == "1");
   CHECK(std::stod(kv.at("truth_depth_m")) < 0.5);
-  CHECK_THAT(c.output(), Catch::Contains("water_leak: water in battery"));
+  CHECK_THAT(output, Catch::Contains("water_leak: water in battery"));
 }
 
 TEST_CASE("fault specs: what, where and when, with clear errors", "[mission][safety]") {
