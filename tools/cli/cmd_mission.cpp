@@ -148,7 +148,9 @@ MissionSetup prepare_mission(const MissionOptions& o) {
       "[" + fmt("%.3f", b.dock_ne.x()) + ", " + fmt("%.3f", b.dock_ne.y()) + ", " + fmt("%.3f", b.dock_depth) + "]";
   const std::string share = bringup::share_dir();
   // Set before our runtime starts: the launched processes and this one share loopback DDS.
-  if (!getenv("CYCLONEDDS_URI")) setenv("CYCLONEDDS_URI", ("file://" + share + "/config/dds/loopback.xml").c_str(), 1);
+  // (sim.launch.yaml gives its processes the same configuration.)
+  const std::string loopback = "file://" + share + "/config/dds/loopback.xml";
+  if (!getenv("CYCLONEDDS_URI")) setenv("CYCLONEDDS_URI", loopback.c_str(), 1);
   s.log = s.report + "/launch.log";
   s.launch_argv = {self_exe(), "launch", share + "/bringup/sim.launch.yaml", "scenario:=" + s.scenario,
                    "speed:=" + fmt("%.3f", o.speed), "lockstep:=" + std::string(o.lockstep ? "true" : "false"),
@@ -162,8 +164,7 @@ MissionSetup prepare_mission(const MissionOptions& o) {
   // of a component to stall (nowhere else).
   if (o.fault && o.fault->kind == "loss")
     s.launch_argv.insert(s.launch_argv.end(),
-                         {"--env", o.fault->node + ":CYCLONEDDS_URI=" +
-                                       lossy_dds_uri("file://" + share + "/config/dds/loopback.xml", o.fault->loss_pct)});
+                         {"--env", o.fault->node + ":CYCLONEDDS_URI=" + lossy_dds_uri(loopback, o.fault->loss_pct)});
   if (o.fault && o.fault->kind == "stall")
     s.launch_argv.insert(s.launch_argv.end(), {"--env", o.fault->node + ":DOCKLINE_FAULT_INJECTION=1"});
   return s;
