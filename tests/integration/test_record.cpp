@@ -144,10 +144,14 @@ TEST_CASE("record, bag info and play reproduce a stream from another process", "
   for (int i = 0; i < N; ++i) CHECK(played[i].second == got[i]);
   double played_span = static_cast<double>(played.back().first - played.front().first) * 1e-9;
   CHECK(played_span == Approx(recorded_span).margin(0.3 + 0.2 * recorded_span));
+  // /clock runs on recorded time from the file's first message (of any topic: the
+  // pressure sample may have been logged before the first blob) to its last.
   REQUIRE(!clocks.empty());
+  const auto& st = r.statistics();
+  CHECK(st.message_start_time <= first);
   for (auto c : clocks) {
-    CHECK(c >= static_cast<int64_t>(first));
-    CHECK(c <= static_cast<int64_t>(last));
+    CHECK(c >= static_cast<int64_t>(st.message_start_time));
+    CHECK(c <= static_cast<int64_t>(st.message_end_time));
   }
   CHECK(play.output().find("played messages=50") != std::string::npos);
 }
