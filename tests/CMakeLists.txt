@@ -16,8 +16,13 @@ target_compile_definitions(dockline_test_main PUBLIC
 set(_domain 10)
 # LOCK: a ctest resource lock for tests that share something global (the simulator's
 # /clock, the GigE Vision camera address 127.0.0.1).
+# TIMEOUT: seconds, for executables whose cases run whole SIL missions (one case may run
+# two); it replaces test.sh's default of 300 s, which a loaded machine
+# (tools/stress_test.sh) can exceed with a four-minute case. A sanitizer build
+# (tools/test.sh --sanitize) scales it by DOCKLINE_TEST_TIMEOUT_SCALE.
+set(DOCKLINE_TEST_TIMEOUT_SCALE 1 CACHE STRING "factor for the TIMEOUT of the SIL mission tests")
 function(dockline_test name)
-  cmake_parse_arguments(ARG "" "LOCK" "" ${ARGN})
+  cmake_parse_arguments(ARG "" "LOCK;TIMEOUT" "" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE dockline_test_main)
   add_dependencies(${name} dockline test_components)
@@ -27,6 +32,10 @@ function(dockline_test name)
   set(_props ENVIRONMENT "ROS_DOMAIN_ID=${_d}")
   if(ARG_LOCK)
     list(APPEND _props RESOURCE_LOCK ${ARG_LOCK})
+  endif()
+  if(ARG_TIMEOUT)
+    math(EXPR _t "${ARG_TIMEOUT} * ${DOCKLINE_TEST_TIMEOUT_SCALE}")
+    list(APPEND _props TIMEOUT ${_t})
   endif()
   catch_discover_tests(${name} PROPERTIES ${_props} TEST_PREFIX "${name}:")
 endfunction()
@@ -60,7 +69,7 @@ target_link_libraries(int_sim_camera PRIVATE dockline_sim)  # a direct render to
 dockline_test(int_camera_driver integration/test_camera_driver.cpp LOCK gige_camera)
 target_link_libraries(int_camera_driver PRIVATE dockline_camera_driver_lib)
 dockline_test(int_perception_sil integration/test_perception_sil.cpp LOCK gige_camera)
-dockline_test(int_eval integration/test_eval.cpp)
+dockline_test(int_eval integration/test_eval.cpp TIMEOUT 600)
 # The Oculus backend over TCP (each case on its own port of 127.0.0.1).
 dockline_test(int_oculus integration/test_oculus_sonar.cpp)
 target_link_libraries(int_oculus PRIVATE dockline_oculus opencv_imgcodecs opencv_imgproc)
@@ -96,7 +105,7 @@ target_compile_definitions(int_type_echo PRIVATE FOREIGN_TALKER="$<TARGET_FILE:f
 # --- guidance / mission ---
 dockline_test(unit_guidance unit/test_guidance.cpp)
 target_link_libraries(unit_guidance PRIVATE dockline_guidance)
-dockline_test(int_mission integration/test_mission.cpp LOCK gige_camera)
+dockline_test(int_mission integration/test_mission.cpp LOCK gige_camera TIMEOUT 900)
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
 target_include_directories(int_mission SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(int_mission PRIVATE ${OpenCV_LIBS} yaml-cpp)

@@ -3,7 +3,8 @@
 #   tools/test.sh [--sanitize] [ctest arguments...]
 # --sanitize: builds into build-asan/ with AddressSanitizer and UndefinedBehaviorSanitizer
 # (gcc; any report stops that program with an error) and runs the whole suite there, with
-# longer ctest timeouts (the sanitizers make it 2-3x slower). Leak checking is off: Cyclone's
+# longer ctest timeouts (the sanitizers make it 2-3x slower; the SIL mission tests' own
+# TIMEOUT, tests/CMakeLists.txt, is tripled). Leak checking is off: Cyclone's
 # and the plugins' process-lifetime allocations are not leaks worth stopping a test for.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,7 +16,8 @@ tools/setup.sh
 if [ "$sanitize" = 1 ]; then
   flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
   DOCKLINE_BUILD_DIR=build-asan tools/build.sh "-DCMAKE_CXX_FLAGS=$flags" "-DCMAKE_C_FLAGS=$flags" \
-    "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined" "-DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=address,undefined"
+    "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined" "-DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=address,undefined" \
+    -DDOCKLINE_TEST_TIMEOUT_SCALE=3
   cd build-asan
   # abort_on_error: a report ends the program with a signal, which the test then fails on;
   # halt_on_error for UBSan likewise (and -fno-sanitize-recover above).
