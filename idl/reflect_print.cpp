@@ -1,6 +1,8 @@
 // Lookup, JSON and YAML printing over the generated field tables (see reflect.hpp).
 #include "dockline/reflect.hpp"
 
+#include <dds/ddsi/ddsi_cdrstream.h>
+
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -413,6 +415,16 @@ std::string to_yaml(const TypeInfo& t, const void* sample, std::size_t max_seq) 
   std::string out;
   yaml_struct(out, t, static_cast<const unsigned char*>(sample), "", "", max_seq);
   return out;
+}
+
+bool normalize_cdr(const dds_topic_descriptor_t& desc, std::vector<char>& bytes, bool bswap, uint32_t xcdr_version) {
+  if (bytes.size() > UINT32_MAX / 2 - 16) return false;
+  const auto size = static_cast<uint32_t>(bytes.size());
+  bytes.resize(2 * static_cast<std::size_t>(size) + 8, 0);  // room for Cyclone 0.10.2's overrun (see reflect.hpp)
+  uint32_t off = 0;
+  const bool ok = dds_stream_normalize_data(bytes.data(), &off, size, bswap, xcdr_version, desc.m_ops) != nullptr;
+  bytes.resize(size);
+  return ok && off <= size;
 }
 
 }  // namespace dockline::reflect

@@ -41,11 +41,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const bool little = (enc & 1) != 0;
   const uint32_t xcdr = enc >= 6 ? 2 : 1;
   std::vector<char> payload(data + 5, data + size);  // normalised in place
-  payload.reserve(1);  // never a null pointer, even when empty (the normaliser's nonnull)
-  uint32_t off = 0;
   const bool bswap = little != (DDSRT_ENDIAN == DDSRT_LITTLE_ENDIAN);
-  if (!dds_stream_normalize_data(payload.data(), &off, static_cast<uint32_t>(payload.size()), bswap, xcdr, t.desc->m_ops))
-    return 0;  // refused, as a reader refuses it
+  // Through dockline's guard: Cyclone 0.10.2's normaliser alone accepts some truncated
+  // XCDR2 samples and swaps bytes past their end (reflect.hpp, normalize_cdr).
+  if (!dockline::reflect::normalize_cdr(*t.desc, payload, bswap, xcdr)) return 0;  // refused, as a reader refuses it
   std::vector<unsigned char> sample(t.size, 0);
   dds_istream_t is;
   dds_istream_init(&is, static_cast<uint32_t>(payload.size()), payload.data(), xcdr);

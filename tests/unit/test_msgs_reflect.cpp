@@ -6,6 +6,9 @@
 #include "dockline/msgs.hpp"
 #include "dockline/reflect.hpp"
 
+#include <dds/ddsi/ddsi_cdrstream.h>
+#include <dds/version.h>
+
 #include <cctype>
 #include <cmath>
 #include <cstddef>
@@ -15,6 +18,7 @@
 #include <regex>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace r = dockline::reflect;
 
@@ -403,4 +407,56 @@ TEST_CASE("idl_schema is self-contained IDL of the type and its dependencies", "
 
   const std::string hb = type("Heartbeat_").idl_schema;
   CHECK(hb.find("struct TopicCounters_") < hb.find("struct Heartbeat_"));
+}
+
+// The reflect fuzz target's finding (issue 16): Cyclone 0.10.2's normaliser checks an
+// XCDR2 8-byte member against 4 bytes and an array of N against 4N, so it accepts these
+// truncated samples and swaps bytes past their end. normalize_cdr refuses them.
+TEST_CASE("normalize_cdr refuses XCDR2 samples cut inside their last 8-byte members", "[msgs][reflect][fuzz]") {
+  auto serialize = [](const dds_topic_descriptor_t& d, const void* sample, uint32_t xcdr) {
+    dds_ostream_t os;
+    dds_ostream_init(&os, 0, xcdr);
+    dds_stream_write(&os, static_cast<const char*>(sample), d.m_ops);
+    std::vector<char> out(os.m_buffer, os.m_buffer + os.m_index);
+    dds_ostream_fini(&os);
+    return out;
+  };
+  dockline_msgs_msg_dds__Clock_ clock{123456789, 2.5};
+  dockline_msgs_msg_dds__MagneticField_ mag{};
+  mag.header.frame_id = const_cast<char*>("mag");
+  for (int i = 0; i < 9; ++i) mag.covariance[i] = i;
+  struct Case { const dds_topic_descriptor_t* desc; const void* sample; uint32_t cut; };
+  int cyclone_accepted = 0;  // cut samples Cyclone's normaliser alone accepts
+  for (const Case& c : {Case{&dockline_msgs_msg_dds__Clock__desc, &clock, 4},
+                        Case{&dockline_msgs_msg_dds__MagneticField__desc, &mag, 36}}) {
+    for (uint32_t xcdr : {1u, 2u}) {
+      for (bool swap : {false, true}) {
+        CAPTURE(c.desc->m_typename, xcdr, swap);
+        auto full = serialize(*c.desc, c.sample, xcdr);
+        auto whole = full;
+        if (!swap) CHECK(r::normalize_cdr(*c.desc, whole, swap, xcdr));  // native order: valid as written
+        CHECK(whole.size() == full.size());
+        for (uint32_t k = 1; k <= c.cut; ++k) {
+          std::vector<char> cut(full.begin(), full.end() - k);
+          // What Cyclone alone says (with room to overrun into): XCDR2 accepts the cut one.
+          std::vector<char> room(cut);
+          room.resize(2 * room.size() + 8);
+          uint32_t off = 0;
+          const bool cyclone = dds_stream_normalize_data(room.data(), &off, static_cast<uint32_t>(cut.size()), swap, xcdr,
+                                                         c.desc->m_ops) != nullptr;
+          if (xcdr == 1) CHECK_FALSE(cyclone);
+          if (cyclone) CHECK(off > cut.size());
+          cyclone_accepted += cyclone;
+          CHECK_FALSE(r::normalize_cdr(*c.desc, cut, swap, xcdr));
+          CHECK(cut.size() == full.size() - k);
+        }
+      }
+    }
+  }
+  // On the Cyclone this was found with, the guard is what refuses them: every XCDR2 cut in
+  // native order (4 + 36) and Clock_'s byte-swapped too (4; swapped, MagneticField_'s
+  // frame_id length is nonsense and refused first). A later Cyclone may refuse them itself.
+  if (std::string_view(DDS_VERSION) == "0.10.2") CHECK(cyclone_accepted == 44);
+  std::vector<char> empty;
+  CHECK_FALSE(r::normalize_cdr(dockline_msgs_msg_dds__Clock__desc, empty, false, 2));
 }

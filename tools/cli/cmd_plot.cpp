@@ -22,6 +22,7 @@
 #include "dockline/base/error.hpp"
 #include "dockline/core/msg.hpp"
 #include "dockline/recorder/mcap.hpp"
+#include "dockline/reflect.hpp"
 #include "dockline/topics.hpp"
 #include "plot_trajectory.hpp"
 #include "snapshot.hpp"
@@ -102,9 +103,8 @@ std::shared_ptr<T> decode(const mcap::MessageView& m, const std::string& file) {
   const auto size = static_cast<uint32_t>(m.data.size() - 4 - pad);
   // A copy: normalising swaps bytes in place, and the reader wants aligned data.
   std::vector<char> buf(m.data.begin() + 4, m.data.begin() + 4 + size);
-  uint32_t off = 0;
   const bool swap = little != (std::endian::native == std::endian::little);
-  if (!dds_stream_normalize_data(buf.data(), &off, size, swap, kXcdr1, desc->m_ops))
+  if (!reflect::normalize_cdr(*desc, buf, swap, kXcdr1))
     throw bad("malformed CDR for " + std::string(desc->m_typename));
   auto msg = make_msg<T>();
   dds_istream_t is;

@@ -6,9 +6,11 @@
 #include <dds/dds.h>
 
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace dockline::reflect {
 
@@ -60,6 +62,18 @@ std::string to_json(const TypeInfo& t, const void* sample);
 // Multi-line YAML in the style of `ros2 topic echo`; sequences longer than max_seq are
 // elided as '[N elements]' (0 = no limit). Each line ends with '\n'.
 std::string to_yaml(const TypeInfo& t, const void* sample, std::size_t max_seq = 16);
+
+// Validates one serialized sample (the bytes after its 4-byte encapsulation header, as
+// XCDR1 or XCDR2) for the type `desc` and swaps it to native byte order in place, as a
+// DDS reader does before it reads a sample: Cyclone's dds_stream_normalize_data, with the
+// check that Cyclone 0.10.2 misses. For XCDR2 it checks an 8-byte member (int64, uint64,
+// double) against 4 remaining bytes and an array of N of them against 4N, so it accepts
+// a sample up to 4N bytes short of its end and reads (and, swapping, writes) past it
+// (the `reflect` fuzz target found this, with valgrind). Here the bytes are normalised in
+// a buffer grown by size + 8 zero bytes (the overrun is at most 4N <= size), and a sample
+// whose normalised end lies past its size is refused. False: malformed, `bytes` unchanged
+// in length (its content may be partly swapped).
+bool normalize_cdr(const dds_topic_descriptor_t& desc, std::vector<char>& bytes, bool bswap, uint32_t xcdr_version);
 
 // The text rules every printer shares (this reflection, and the discovered types of
 // components/introspection): a YAML scalar (plain, single- or double-quoted as needed), a
