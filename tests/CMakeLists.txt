@@ -84,7 +84,12 @@ target_link_libraries(unit_winch PRIVATE dockline_winch_controller dockline_sim)
 dockline_test(int_winch_sil integration/test_winch_sil.cpp)
 # --- recorder ---
 dockline_test(unit_mcap unit/test_mcap.cpp)
-target_link_libraries(unit_mcap PRIVATE dockline_recorder)
+target_link_libraries(unit_mcap PRIVATE dockline_recorder yaml-cpp)
+# The same recording as every variant @mcap/core's writer can produce (1152 files), read
+# by dockline's reader; SKIP without tests/npm/node_modules.
+add_test(NAME unit_mcap_npm_variants
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/npm/run_variants.sh $<TARGET_FILE:unit_mcap> ${CMAKE_CURRENT_BINARY_DIR}/npm-variants)
+set_tests_properties(unit_mcap_npm_variants PROPERTIES SKIP_RETURN_CODE 77)
 dockline_test(int_record integration/test_record.cpp)
 target_link_libraries(int_record PRIVATE dockline_recorder)
 # The npm MCAP tools (@mcap/core, @foxglove/omgidl-serialization) read a recording of

@@ -1,6 +1,7 @@
 // libFuzzer target: an MCAP file from anywhere (another writer, a cut recording, a hostile
-// one). Opening and reading every message either works or throws dockline's FormatError;
-// any other exception (bad_alloc, out_of_range) escapes and is a finding.
+// one). Opening it and reading every message, attachment and metadata record either works
+// or throws dockline's FormatError; any other exception (bad_alloc, out_of_range) escapes
+// and is a finding. The corpus holds @mcap/core variants (tests/npm/write_variants.mjs).
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -22,6 +23,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       return true;
     });
     for (const auto& [id, c] : r.channels()) (void)r.schema_of(c);
+    for (const auto& a : r.attachments()) {
+      try {
+        bytes += r.attachment_data(a).size();
+      } catch (const dockline::Error&) {  // a bad attachment spoils only itself
+      }
+    }
+    for (const auto& m : r.metadata()) bytes += m.metadata.size();
   } catch (const dockline::Error&) {
   }
   return 0;

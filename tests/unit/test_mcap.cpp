@@ -1,9 +1,15 @@
 // The MCAP writer, reader and recovery, on files in a temporary folder (no DDS).
 #include <catch2/catch.hpp>
 
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <random>
+#include <span>
 
 #include "dockline/recorder/mcap.hpp"
 #include "test_support.hpp"
@@ -290,4 +296,122 @@ TEST_CASE("a file without a summary is read by a linear scan", "[mcap]") {
   CHECK(r.statistics().message_count == msgs.size());
   CHECK(r.channels().size() == 3);
   CHECK(read_all(r).size() == msgs.size());
+}
+
+namespace {
+
+std::string to_hex(std::span<const uint8_t> d) {
+  static const char* digits = "0123456789abcdef";
+  std::string s;
+  for (uint8_t b : d) s += {digits[b >> 4], digits[b & 15]};
+  return s;
+}
+
+}  // namespace
+
+// Files written by another MCAP writer (@mcap/core, tests/npm/write_variants.mjs): every
+// combination of its options, the same recording in each. Run by ctest
+// unit_mcap_npm_variants (tests/npm/run_variants.sh), which writes them first.
+TEST_CASE("every MCAP variant of @mcap/core's writer is read with the right counts and content", "[.npm_variants]") {
+  const char* dir_env = std::getenv("DOCKLINE_NPM_VARIANTS");
+  REQUIRE(dir_env);
+  const std::string dir = dir_env;
+  YAML::Node e = YAML::LoadFile(dir + "/expect.json");
+  struct Expected { std::string topic; uint32_t seq; uint64_t log, pub; std::string data; };
+  std::vector<Expected> want;
+  std::map<std::string, uint64_t> per_topic;
+  for (const auto& m : e["messages"]) {
+    want.push_back({m["topic"].as<std::string>(), m["sequence"].as<uint32_t>(), m["log_time"].as<uint64_t>(),
+                    m["publish_time"].as<uint64_t>(), m["data"].IsNull() ? "" : m["data"].as<std::string>()});
+    per_topic[want.back().topic]++;
+  }
+  REQUIRE(want.size() == 60);
+  std::size_t files = 0;
+  for (const auto& f : e["files"]) {
+    const std::string file = dir + "/" + f["file"].as<std::string>();
+    YAML::Emitter opts;
+    opts << YAML::Flow << f["options"];
+    CAPTURE(file, std::string(opts.c_str()));
+    Reader r(file);
+    // Channels with their schemas (none for the json channel), metadata and ids.
+    CHECK(r.channels().size() == 4);
+    for (const auto& kv : e["channels"]) {
+      const auto topic = kv.first.as<std::string>();
+      const auto schema = kv.second.IsNull() ? std::string() : kv.second.as<std::string>();
+      const Channel* c = r.channel(topic);
+      REQUIRE(c);
+      const Schema* s = r.schema_of(*c);
+      if (schema.empty()) {
+        CHECK(c->schema_id == 0);
+        CHECK(s == nullptr);
+      } else {
+        REQUIRE(s);
+        CHECK(s->name == schema);
+      }
+    }
+    CHECK(r.channel("/a")->metadata == std::map<std::string, std::string>{{"k", "v"}});
+    const uint16_t first_id = f["options"]["startChannelId"].as<uint16_t>();
+    CHECK(r.channels().begin()->first == first_id);
+    // Statistics: read from the file or counted.
+    const Statistics& st = r.statistics();
+    CHECK(st.message_count == 60);
+    CHECK(st.message_start_time == want.front().log);
+    CHECK(st.message_end_time == want.back().log);
+    for (auto& [topic, n] : per_topic) {
+      auto it = st.channel_message_counts.find(r.channel(topic)->id);
+      CHECK((it != st.channel_message_counts.end() ? it->second : 0) == n);
+    }
+    // Every message, in log-time order (ties in file order), with its bytes.
+    std::vector<Expected> got;
+    r.for_each([&](const MessageView& m) {
+      got.push_back({m.channel->topic, m.sequence, m.log_time, m.publish_time, to_hex(m.data)});
+      return true;
+    });
+    REQUIRE(got.size() == want.size());
+    for (std::size_t i = 0; i < want.size(); ++i) {
+      CHECK(got[i].topic == want[i].topic);
+      CHECK(got[i].seq == want[i].seq);
+      CHECK(got[i].log == want[i].log);
+      CHECK(got[i].pub == want[i].pub);
+      CHECK(got[i].data == want[i].data);
+    }
+    // The channel registered half-way, alone, and a window of time.
+    std::size_t late = 0, window = 0;
+    r.for_each({{"/late"}, {}, {}}, [&](const MessageView&) { return ++late, true; });
+    CHECK(late == per_topic["/late"]);
+    const uint64_t lo = want[30].log, hi = want[45].log;
+    r.for_each({{}, lo, hi}, [&](const MessageView& m) { CHECK((m.log_time >= lo && m.log_time < hi)); return ++window, true; });
+    CHECK(window == static_cast<std::size_t>(std::count_if(want.begin(), want.end(), [&](auto& w) { return w.log >= lo && w.log < hi; })));
+    // Attachments and metadata, from their indexes or found in the data section.
+    REQUIRE(r.attachments().size() == e["attachments"].size());
+    for (std::size_t i = 0; i < r.attachments().size(); ++i) {
+      const auto& a = r.attachments()[i];
+      const auto& x = e["attachments"][i];
+      CHECK(a.name == x["name"].as<std::string>());
+      CHECK(a.media_type == x["media_type"].as<std::string>());
+      CHECK(a.log_time == x["log_time"].as<uint64_t>());
+      CHECK(a.create_time == x["create_time"].as<uint64_t>());
+      CHECK(to_hex(r.attachment_data(a)) == (x["data"].IsNull() ? "" : x["data"].as<std::string>()));
+    }
+    REQUIRE(r.metadata().size() == e["metadata"].size());
+    for (std::size_t i = 0; i < r.metadata().size(); ++i) {
+      const auto& m = r.metadata()[i];
+      CHECK(m.name == e["metadata"][i]["name"].as<std::string>());
+      std::map<std::string, std::string> kv;
+      for (const auto& p : e["metadata"][i]["metadata"]) kv[p.first.as<std::string>()] = p.second.as<std::string>();
+      CHECK(m.metadata == kv);
+    }
+    ++files;
+  }
+  CHECK(files == e["files"].size());
+  CHECK(files >= 1000);
+  // bag info lists them too (the first file: unchunked, no summary records at all).
+  dockline::testing::Child info({dockline::testing::dockline_bin(), "bag", "info", dir + "/" + e["files"][0]["file"].as<std::string>()});
+  REQUIRE(info.wait_exit(30) == 0);
+  const std::string out = info.output();
+  CHECK(out.find("messages:     60") != std::string::npos);
+  CHECK(out.find("/json  [no schema]  count=18") != std::string::npos);
+  CHECK(out.find("/late  [test::Point]  count=8") != std::string::npos);
+  CHECK(out.find("attachments:  2\n  calib.yaml  [application/yaml]  8 bytes") != std::string::npos);
+  CHECK(out.find("metadata:     2\n  run  seed=7  who=npm\n  empty\n") != std::string::npos);
 }

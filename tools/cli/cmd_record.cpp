@@ -138,11 +138,23 @@ int cmd_bag(Args a) {
     for (auto& [id, c] : r.channels()) {
       auto* s = r.schema_of(c);
       uint64_t n = st.channel_message_counts.count(id) ? st.channel_message_counts.at(id) : 0;
-      double rate = dur > 0 ? static_cast<double>(n) / dur : 0;
+      // A rate needs time between messages: a bag whose messages share one timestamp has none.
+      char rate[32] = "n/a";
+      if (dur > 0) std::snprintf(rate, sizeof rate, "%.2f Hz", static_cast<double>(n) / dur);
       auto q = c.metadata.find("qos");
-      std::printf("  %s  [%s]  count=%llu  rate=%.2f Hz  encoding=%s  qos=%s\n", c.topic.c_str(),
-                  s ? s->name.c_str() : "?", (unsigned long long)n, rate, c.message_encoding.c_str(),
-                  q != c.metadata.end() ? q->second.c_str() : "?");
+      std::printf("  %s  [%s]  count=%llu  rate=%s  encoding=%s  qos=%s\n", c.topic.c_str(),
+                  s ? s->name.c_str() : (c.schema_id == 0 ? "no schema" : "?"), (unsigned long long)n, rate,
+                  c.message_encoding.c_str(), q != c.metadata.end() ? q->second.c_str() : "?");
+    }
+    std::printf("attachments:  %zu\n", r.attachments().size());
+    for (auto& at : r.attachments())
+      std::printf("  %s  [%s]  %llu bytes  log_time=%.9f\n", at.name.c_str(), at.media_type.c_str(),
+                  (unsigned long long)at.data_size, seconds(at.log_time));
+    std::printf("metadata:     %zu\n", r.metadata().size());
+    for (auto& md : r.metadata()) {
+      std::string kv;
+      for (auto& [k, v] : md.metadata) kv += "  " + k + "=" + v;
+      std::printf("  %s%s\n", md.name.c_str(), kv.c_str());
     }
     return 0;
   }

@@ -1,6 +1,8 @@
-// MCAP reader: the file is mapped read-only; the index comes from the summary when the
-// file has one, else from a linear scan. Messages are merged across chunks in log-time
-// order, decompressing a chunk only when its first message is due.
+// MCAP reader: the file is mapped read-only; the index comes from the summary as far as
+// its Statistics show it complete, and the rest from a scan of the data section (record
+// headers only; chunk contents only when schemas, channels or counts are still missing).
+// Messages are merged across chunks in log-time order, decompressing a chunk only when
+// its first message is due.
 #include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
@@ -9,6 +11,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <optional>
 #include <queue>
 #include <set>
 
@@ -155,6 +158,12 @@ struct Reader::Impl {
     return buf;
   }
 
+  // What the summary said, so the scan of the data section adds only what it left out.
+  bool have_stats = false;
+  std::set<uint64_t> indexed_chunks, indexed_attachments, indexed_metadata;
+  std::vector<AttachmentInfo> attachments;
+  std::vector<MetadataInfo> metadata;
+
   void read_summary(uint64_t summary_start, uint64_t footer_at, uint32_t summary_crc) {
     if (summary_start < sizeof kMagic || summary_start > footer_at)
       throw FormatError(path, footer_at, "footer points to a summary at offset " + std::to_string(summary_start) +
@@ -164,7 +173,6 @@ struct Reader::Impl {
       if (crc != summary_crc) throw FormatError(path, footer_at, "summary CRC mismatch (corrupt summary)");
     }
     Cursor c(path, map.data(), summary_start, footer_at);
-    bool have_stats = false;
     while (c.left() > 0) {
       auto r = next_record(c);
       Cursor b(path, map.data(), r.body, r.body + r.body_len);
@@ -201,25 +209,160 @@ struct Reader::Impl {
           ci.compression = b.str("compression");
           ci.compressed_size = b.u64("compressed size");
           ci.uncompressed_size = b.u64("uncompressed size");
-          if (ci.offset + ci.length > map.size() || ci.length < kRecordPrefix)
+          if (ci.offset + ci.length > map.size() || ci.length < kRecordPrefix || ci.offset < sizeof kMagic)
             throw FormatError(path, r.start, "chunk index points outside the file");
-          chunks.push_back(ci);
+          if (indexed_chunks.insert(ci.offset).second) chunks.push_back(ci);
           break;
         }
-        default: break;  // attachment/metadata indexes, summary offsets: not needed here
+        case kAttachmentIndex: {
+          AttachmentInfo a;
+          a.offset = b.u64("attachment offset");
+          a.length = b.u64("attachment length");
+          a.log_time = b.u64("attachment log time");
+          a.create_time = b.u64("attachment create time");
+          a.data_size = b.u64("attachment data size");
+          a.name = b.str("attachment name");
+          a.media_type = b.str("attachment media type");
+          // An index entry must point at its record: @mcap/core 2.1's writer, for one,
+          // gives unchunked files attachment and metadata offsets that miss it (it does
+          // not count the records it still buffers). Such an entry is dropped, and the
+          // scan of the data section finds the record itself.
+          if (record_at(a.offset, a.length, kAttachment) && indexed_attachments.insert(a.offset).second) attachments.push_back(a);
+          break;
+        }
+        case kMetadataIndex: {
+          uint64_t off = b.u64("metadata offset"), len = b.u64("metadata length");
+          b.str("metadata name");
+          if (auto mr = record_at(off, len, kMetadata); mr && indexed_metadata.insert(off).second) metadata.push_back(parse_metadata(*mr));
+          break;
+        }
+        default: break;  // summary offsets, and opcodes this reader does not know
       }
     }
-    std::sort(chunks.begin(), chunks.end(), [](auto& a, auto& b) { return a.offset < b.offset; });
-    for (auto& ci : chunks) blocks.push_back({true, ci.offset, ci.length, ci.message_start_time, ci.message_end_time});
-    if (!have_stats) scan_counts();
   }
 
-  // Statistics the hard way (a summary without a Statistics record).
-  void scan_counts() {
+  // The record an index entry points at, if it is one of `op` and exactly `len` long.
+  std::optional<RecordRef> record_at(uint64_t off, uint64_t len, uint8_t op) const {
+    if (off < sizeof kMagic || len < kRecordPrefix || off > map.size() || len > map.size() - off) return std::nullopt;
+    if (map.data()[off] != op) return std::nullopt;
+    uint64_t body_len = 0;
+    std::memcpy(&body_len, map.data() + off + 1, 8);
+    if (body_len != len - kRecordPrefix) return std::nullopt;
+    return RecordRef{op, off, off + kRecordPrefix, body_len};
+  }
+
+  AttachmentInfo parse_attachment(const RecordRef& r) const {
+    Cursor b(path, map.data(), r.body, r.body + r.body_len);
+    AttachmentInfo a;
+    a.log_time = b.u64("attachment log time");
+    a.create_time = b.u64("attachment create time");
+    a.name = b.str("attachment name");
+    a.media_type = b.str("attachment media type");
+    a.data_size = b.u64("attachment data size");
+    b.take(a.data_size, "attachment data");
+    b.u32("attachment crc");
+    a.offset = r.start;
+    a.length = kRecordPrefix + r.body_len;
+    return a;
+  }
+
+  MetadataInfo parse_metadata(const RecordRef& r) const {
+    Cursor b(path, map.data(), r.body, r.body + r.body_len);
+    MetadataInfo m;
+    m.name = b.str("metadata name");
+    m.metadata = b.map("metadata");
+    m.offset = r.start;
+    m.length = kRecordPrefix + r.body_len;
+    return m;
+  }
+
+  // Does the summary say all the file holds? Its Statistics count schemas, channels,
+  // chunks, attachments and metadata; a file with messages but no chunks keeps them
+  // outside any index.
+  bool summary_complete() const {
+    if (!has_summary || !have_stats) return false;
+    if (stats.message_count > 0 && stats.chunk_count == 0) return false;
+    return chunks.size() >= stats.chunk_count && schemas.size() >= stats.schema_count &&
+           channels.size() >= stats.channel_count && attachments.size() >= stats.attachment_count &&
+           metadata.size() >= stats.metadata_count;
+  }
+
+  // The data section, record by record (chunk bodies are skipped, not decompressed):
+  // schemas, channels, chunks, loose messages, attachments and metadata that the summary
+  // did not index. Then, when schemas, channels or the message counts are still missing,
+  // the chunks' contents.
+  void scan_data(uint64_t from, uint64_t to) {
+    Cursor c(path, map.data(), from, to);
+    std::vector<std::pair<uint64_t, ChunkHeader>> chunk_headers;  // of every chunk, by offset
+    while (c.left() > 0) {
+      // Trailing magic after a footer ends the file.
+      if (c.left() == sizeof kMagic && std::memcmp(map.data() + c.pos(), kMagic, sizeof kMagic) == 0) break;
+      auto r = next_record(c);
+      Cursor b(path, map.data(), r.body, r.body + r.body_len);
+      if (r.op == kSchema) {
+        auto s = parse_schema(b);
+        schemas.emplace(s.id, s);
+      } else if (r.op == kChannel) {
+        auto ch = parse_channel(b);
+        channels.emplace(ch.id, ch);
+      } else if (r.op == kMessage) {
+        b.u16("channel id");
+        b.u32("sequence");
+        uint64_t t = b.u64("log time");
+        b.u64("publish time");
+        blocks.push_back({false, r.start, kRecordPrefix + r.body_len, t, t});
+      } else if (r.op == kChunk) {
+        auto h = parse_chunk(b);
+        chunk_headers.emplace_back(r.start, h);
+        if (!indexed_chunks.count(r.start)) {
+          chunks.push_back({h.start, h.end, r.start, kRecordPrefix + r.body_len, h.compression, h.records_len, h.uncompressed_size});
+          indexed_chunks.insert(r.start);
+        }
+      } else if (r.op == kAttachment) {
+        if (!indexed_attachments.count(r.start)) {
+          attachments.push_back(parse_attachment(r));
+          indexed_attachments.insert(r.start);
+        }
+      } else if (r.op == kMetadata) {
+        if (!indexed_metadata.count(r.start)) {
+          metadata.push_back(parse_metadata(r));
+          indexed_metadata.insert(r.start);
+        }
+      } else if (r.op == kDataEnd || r.op == kFooter) {
+        break;  // a summary (or the footer) follows
+      }
+      // Message indexes, and opcodes this reader does not know, are skipped.
+    }
+    const bool need_names = !have_stats || schemas.size() < stats.schema_count || channels.size() < stats.channel_count;
+    if (!need_names) return;
+    for (auto& [offset, h] : chunk_headers) {
+      const uint8_t* data = nullptr;
+      auto keep = load_chunk(h, offset, &data);
+      Cursor in(path, data, 0, h.uncompressed_size, h.compression.empty() ? h.records_at : 0);
+      while (in.left() > 0) {
+        auto rr = next_record(in);
+        Cursor rb(path, data, rr.body, rr.body + rr.body_len, h.compression.empty() ? h.records_at : 0);
+        if (rr.op == kSchema) { auto s = parse_schema(rb); schemas.emplace(s.id, s); }
+        else if (rr.op == kChannel) { auto ch = parse_channel(rb); channels.emplace(ch.id, ch); }
+      }
+    }
+  }
+
+  // Blocks (chunks and loose messages) in file order, for iterate().
+  void make_blocks() {
+    std::sort(chunks.begin(), chunks.end(), [](auto& a, auto& b) { return a.offset < b.offset; });
+    for (auto& ci : chunks) blocks.push_back({true, ci.offset, ci.length, ci.message_start_time, ci.message_end_time});
+    std::stable_sort(blocks.begin(), blocks.end(), [](auto& a, auto& b) { return a.offset < b.offset; });
+  }
+
+  // Statistics the hard way (no Statistics record): every message is read.
+  void count_messages() {
     stats = {};
     stats.schema_count = static_cast<uint16_t>(schemas.size());
     stats.channel_count = static_cast<uint32_t>(channels.size());
     stats.chunk_count = static_cast<uint32_t>(chunks.size());
+    stats.attachment_count = static_cast<uint32_t>(attachments.size());
+    stats.metadata_count = static_cast<uint32_t>(metadata.size());
     bool first = true;
     iterate({}, [&](const MessageView& m) {
       if (first) stats.message_start_time = stats.message_end_time = m.log_time;
@@ -230,63 +373,6 @@ struct Reader::Impl {
       stats.message_end_time = std::max(stats.message_end_time, m.log_time);
       return true;
     });
-  }
-
-  void linear_scan(uint64_t from) {
-    Cursor c(path, map.data(), from, map.size());
-    bool first = true;
-    auto count = [&](uint16_t ch, uint64_t t) {
-      if (first) stats.message_start_time = stats.message_end_time = t;
-      first = false;
-      stats.message_count++;
-      stats.channel_message_counts[ch]++;
-      stats.message_start_time = std::min(stats.message_start_time, t);
-      stats.message_end_time = std::max(stats.message_end_time, t);
-    };
-    while (c.left() > 0) {
-      // Trailing magic after a footer ends the file.
-      if (c.left() == sizeof kMagic && std::memcmp(map.data() + c.pos(), kMagic, sizeof kMagic) == 0) break;
-      auto r = next_record(c);
-      Cursor b(path, map.data(), r.body, r.body + r.body_len);
-      if (r.op == kSchema) {
-        auto s = parse_schema(b);
-        schemas[s.id] = s;
-      } else if (r.op == kChannel) {
-        auto ch = parse_channel(b);
-        channels[ch.id] = ch;
-      } else if (r.op == kMessage) {
-        uint16_t ch = b.u16("channel id");
-        b.u32("sequence");
-        uint64_t t = b.u64("log time");
-        blocks.push_back({false, r.start, kRecordPrefix + r.body_len, t, t});
-        count(ch, t);
-      } else if (r.op == kChunk) {
-        auto h = parse_chunk(b);
-        const uint8_t* data = nullptr;
-        auto keep = load_chunk(h, r.start, &data);
-        Cursor in(path, data, 0, h.uncompressed_size, 0);
-        while (in.left() > 0) {
-          auto rr = next_record(in);
-          Cursor rb(path, data, rr.body, rr.body + rr.body_len);
-          if (rr.op == kSchema) { auto s = parse_schema(rb); schemas[s.id] = s; }
-          else if (rr.op == kChannel) { auto ch = parse_channel(rb); channels[ch.id] = ch; }
-          else if (rr.op == kMessage) {
-            uint16_t ch = rb.u16("channel id");
-            rb.u32("sequence");
-            count(ch, rb.u64("log time"));
-          }
-        }
-        ChunkInfo ci{h.start, h.end, r.start, kRecordPrefix + r.body_len, h.compression, h.records_len, h.uncompressed_size};
-        chunks.push_back(ci);
-        blocks.push_back({true, ci.offset, ci.length, ci.message_start_time, ci.message_end_time});
-        stats.chunk_count++;
-      } else if (r.op == kDataEnd || r.op == kFooter) {
-        if (r.op == kDataEnd) continue;  // the summary follows; its records repeat what we have
-        break;
-      }
-    }
-    stats.schema_count = static_cast<uint16_t>(schemas.size());
-    stats.channel_count = static_cast<uint32_t>(channels.size());
   }
 
   struct Pending {
@@ -365,6 +451,7 @@ Reader::Reader(const std::string& path) : p_(std::make_unique<Impl>(path)) {
   bool footer = n >= sizeof kMagic + kFooterSize + after_header &&
                 std::memcmp(p.map.data() + n - sizeof kMagic, kMagic, sizeof kMagic) == 0 &&
                 p.map.data()[n - sizeof kMagic - kFooterSize] == kFooter;
+  uint64_t data_end = n;
   if (footer) {
     uint64_t at = n - sizeof kMagic - kFooterSize;
     Cursor c(path, p.map.data(), at + 1, n - sizeof kMagic);
@@ -372,13 +459,18 @@ Reader::Reader(const std::string& path) : p_(std::make_unique<Impl>(path)) {
     uint64_t summary_start = c.u64("summary start");
     c.u64("summary offset start");
     uint32_t crc = c.u32("summary crc");
+    data_end = at;
     if (summary_start != 0) {
       p.read_summary(summary_start, at, crc);
       p.has_summary = true;
-      return;
+      data_end = summary_start;
     }
   }
-  p.linear_scan(after_header);
+  if (!p.summary_complete()) p.scan_data(after_header, data_end);
+  p.make_blocks();
+  std::sort(p.attachments.begin(), p.attachments.end(), [](auto& a, auto& b) { return a.offset < b.offset; });
+  std::sort(p.metadata.begin(), p.metadata.end(), [](auto& a, auto& b) { return a.offset < b.offset; });
+  if (!p.have_stats) p.count_messages();
 }
 
 Reader::~Reader() = default;
@@ -389,6 +481,30 @@ const std::map<uint16_t, Schema>& Reader::schemas() const { return p_->schemas; 
 const std::map<uint16_t, Channel>& Reader::channels() const { return p_->channels; }
 const Statistics& Reader::statistics() const { return p_->stats; }
 const std::vector<ChunkInfo>& Reader::chunks() const { return p_->chunks; }
+const std::vector<AttachmentInfo>& Reader::attachments() const { return p_->attachments; }
+const std::vector<MetadataInfo>& Reader::metadata() const { return p_->metadata; }
+
+std::span<const uint8_t> Reader::attachment_data(const AttachmentInfo& a) const {
+  auto& p = *p_;
+  if (a.offset + a.length > p.map.size() || a.length < kRecordPrefix)
+    throw FormatError(p.path, a.offset, "attachment outside the file");
+  Cursor c(p.path, p.map.data(), a.offset, a.offset + a.length);
+  auto r = next_record(c);
+  if (r.op != kAttachment) throw FormatError(p.path, a.offset, "not an Attachment record");
+  Cursor b(p.path, p.map.data(), r.body, r.body + r.body_len);
+  uint64_t crc_from = b.pos();
+  b.u64("attachment log time");
+  b.u64("attachment create time");
+  b.str("attachment name");
+  b.str("attachment media type");
+  uint64_t size = b.u64("attachment data size");
+  const uint8_t* data = b.take(size, "attachment data");
+  uint64_t crc_to = b.pos();
+  uint32_t crc = b.u32("attachment crc");
+  if (crc != 0 && crc32(0, p.map.data() + crc_from, crc_to - crc_from) != crc)
+    throw FormatError(p.path, a.offset, "attachment '" + a.name + "': CRC mismatch (corrupt data)");
+  return {data, size};
+}
 
 const Channel* Reader::channel(std::string_view topic) const {
   for (auto& [id, c] : p_->channels)

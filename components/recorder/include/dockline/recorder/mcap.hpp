@@ -65,6 +65,21 @@ struct ChunkInfo {
   uint64_t compressed_size = 0, uncompressed_size = 0;
 };
 
+// An Attachment record (a file stored in the recording, e.g. a calibration).
+struct AttachmentInfo {
+  std::string name, media_type;
+  uint64_t log_time = 0, create_time = 0;  // ns
+  uint64_t data_size = 0;
+  uint64_t offset = 0, length = 0;  // the whole Attachment record in the file
+};
+
+// A Metadata record: a named map of strings.
+struct MetadataInfo {
+  std::string name;
+  std::map<std::string, std::string> metadata;
+  uint64_t offset = 0, length = 0;  // the whole Metadata record in the file
+};
+
 // ---- writing -------------------------------------------------------------------
 
 struct WriterOptions {
@@ -118,8 +133,15 @@ struct ReadOptions {
 
 class Reader {
  public:
-  // Opens and indexes a file: from its summary when it has one, else by a linear scan
-  // of the data section. Throws FormatError for anything malformed or cut off.
+  // Opens and indexes a file. Every valid combination of MCAP's optional parts is read:
+  // chunked or not, with or without message indexes, chunk indexes, statistics, summary
+  // offsets, attachment and metadata indexes, schemas and channels repeated in the
+  // summary or found only in the data section (inside chunks too), channel id 0,
+  // schemaless channels (schema id 0), records with trailing bytes. The summary is used
+  // as far as it is complete (its Statistics say what the file holds); whatever it leaves
+  // out is found by a linear scan of the data section, decompressing chunks only when
+  // schemas, channels or message counts are missing. Throws FormatError for anything
+  // malformed or cut off.
   explicit Reader(const std::string& path);
   ~Reader();
   Reader(const Reader&) = delete;
@@ -134,6 +156,11 @@ class Reader {
   const Schema* schema_of(const Channel& c) const;
   const Statistics& statistics() const;
   const std::vector<ChunkInfo>& chunks() const;  // in file order
+  const std::vector<AttachmentInfo>& attachments() const;  // in file order
+  const std::vector<MetadataInfo>& metadata() const;       // in file order
+  // An attachment's bytes, checked against its CRC (FormatError if they differ); valid
+  // while the Reader lives.
+  std::span<const uint8_t> attachment_data(const AttachmentInfo& a) const;
 
   // Messages in log-time order (ties in file order); `fn` returns false to stop.
   void for_each(const ReadOptions& o, const std::function<bool(const MessageView&)>& fn) const;
