@@ -2,11 +2,15 @@
 #include "dockline/reflect.hpp"
 
 #include <dds/ddsi/ddsi_cdrstream.h>
+#include <dds/ddsrt/endian.h>
 
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
+#include <new>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 
@@ -425,6 +429,34 @@ bool normalize_cdr(const dds_topic_descriptor_t& desc, std::vector<char>& bytes,
   const bool ok = dds_stream_normalize_data(bytes.data(), &off, size, bswap, xcdr_version, desc.m_ops) != nullptr;
   bytes.resize(size);
   return ok && off <= size;
+}
+
+std::shared_ptr<void> deserialize(const TypeInfo& t, std::span<const uint8_t> data) {
+  if (data.size() < 4) throw std::runtime_error("shorter than its 4-byte encapsulation header");
+  // Encapsulation: 00 00 / 00 01 plain CDR (XCDR1) big / little endian, 00 06 / 00 07 CDR2.
+  if (data[0] != 0 || (data[1] != 0 && data[1] != 1 && data[1] != 6 && data[1] != 7))
+    throw std::runtime_error("encapsulation " + std::to_string(data[0]) + " " + std::to_string(data[1]) +
+                             " is not plain CDR or CDR2 (a final type)");
+  const bool little = (data[1] & 1) != 0;
+  const uint32_t xcdr = data[1] >= 6 ? 2 : 1;
+  const std::size_t pad = data[3] & 3u;  // the options' padding count: bytes at the end that are not data
+  if (data.size() < 4 + pad) throw std::runtime_error("padding longer than the payload");
+  std::vector<char> bytes(data.begin() + 4, data.end() - static_cast<std::ptrdiff_t>(pad));
+  const bool swap = little != (DDSRT_ENDIAN == DDSRT_LITTLE_ENDIAN);
+  if (!normalize_cdr(*t.desc, bytes, swap, xcdr))
+    throw std::runtime_error(std::string("malformed ") + (xcdr == 2 ? "CDR2" : "CDR") + " for " + t.dds_name);
+  const dds_topic_descriptor_t* desc = t.desc;
+  void* raw = std::calloc(1, t.size);
+  if (!raw) throw std::bad_alloc();
+  std::shared_ptr<void> sample(raw, [desc](void* p) {
+    dds_stream_free_sample(p, desc->m_ops);
+    std::free(p);
+  });
+  dds_istream_t is;
+  dds_istream_init(&is, static_cast<uint32_t>(bytes.size()), bytes.data(), xcdr);
+  dds_stream_read(&is, static_cast<char*>(sample.get()), desc->m_ops);
+  dds_istream_fini(&is);
+  return sample;
 }
 
 }  // namespace dockline::reflect

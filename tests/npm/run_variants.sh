@@ -1,7 +1,9 @@
 #!/bin/sh
 # ctest unit_mcap_npm_variants: @mcap/core writes the same recording as every variant its
-# writer can produce (tests/npm/write_variants.mjs), then unit_mcap reads each with
-# dockline's reader and `dockline bag info` lists one.
+# writer can produce (tests/npm/write_variants.mjs), and a rosbag2-style file of ROS 2
+# messages serialized by @foxglove/rosmsg2-serialization (tests/npm/write_ros2_bag.mjs);
+# then unit_mcap reads each variant with dockline's reader, `dockline bag info` lists one,
+# and `dockline bag echo --json` must print the ROS 2 messages' values.
 # Usage: run_variants.sh UNIT_MCAP_BINARY OUTDIR. Exit 77 (ctest SKIP)
 # without node_modules.
 here=$(cd "$(dirname "$0")" && pwd)
@@ -11,4 +13,5 @@ if ! command -v node >/dev/null 2>&1 || [ ! -d "$here/node_modules/@mcap/core" ]
 fi
 rm -rf "$2" && mkdir -p "$2" || exit 1
 node "$here/write_variants.mjs" "$2" || exit 1
-DOCKLINE_NPM_VARIANTS="$2" "$1" "[.npm_variants]" || exit 1
+node "$here/write_ros2_bag.mjs" "$2/ros2.mcap" "$2/ros2.json" || exit 1
+DOCKLINE_NPM_VARIANTS="$2" "$1" "[.npm_variants],[.npm_ros2]" || exit 1

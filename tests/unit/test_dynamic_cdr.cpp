@@ -13,6 +13,7 @@
 
 #include "dockline/introspection/dynamic_cdr.hpp"
 #include "dockline/introspection/dynamic_type.hpp"
+#include "dockline/introspection/ros2msg.hpp"
 #include "dockline/introspection/type_object.hpp"
 #include "foreign_types.h"
 
@@ -509,4 +510,65 @@ TEST_CASE("a TypeObject that never arrived is an error naming where it was neede
   CHECK_THROWS_WITH(build_type(*reinterpret_cast<const DDS_XTypes_TypeIdentifier*>(ddsi_typeinfo_complete_typeid(info)), none),
                     Catch::Contains("did not arrive"));
   dds_free_typeinfo(info);
+}
+
+// ROS 2 .msg schemas (rosbag2's ros2msg): the types they describe, and clear errors.
+TEST_CASE("ros2msg schemas become types: nesting, arrays, bounds, constants, and errors with the line", "[ros2msg]") {
+  const std::string sep = "\n================================================================================\n";
+  TypeSet ts;
+  Ros2Msg m = parse_ros2msg(ts, "pkg/msg/Outer",
+                            "int32 X=5  # a constant\nstring S = \"a#b\"\nInner[<=3] inners\nbuiltin_interfaces/Time t\n"
+                            "char c\nbyte b\nfloat64[4] f 1.0\nstring<=8 name" +
+                                sep + "MSG: pkg/Inner\n# comment only\nuint8[] data\nstd_msgs/Header h" + sep +
+                                "MSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n");
+  REQUIRE(m.root);
+  CHECK(m.root->name == "pkg::msg::Outer");
+  REQUIRE(m.root->members.size() == 6);
+  CHECK(m.root->members[0].name == "inners");
+  CHECK(m.root->members[0].type->kind == TypeKind::Sequence);
+  CHECK(m.root->members[0].type->bound == 3);
+  const DynType* inner = m.root->members[0].type->element;
+  CHECK(inner->name == "pkg::msg::Inner");
+  CHECK(inner->members.at(1).type->name == "std_msgs::msg::Header");
+  CHECK(m.root->members[1].type->members.at(1).name == "nanosec");  // builtin Time without a definition
+  CHECK(m.root->members[2].type->kind == TypeKind::UInt8);          // char is uint8 in ROS 2
+  CHECK(m.root->members[3].type->kind == TypeKind::Byte);
+  CHECK(m.root->members[4].type->kind == TypeKind::Array);
+  CHECK(m.root->members[4].type->dims == std::vector<std::uint32_t>{4});
+  CHECK(m.root->members[5].type->bound == 8);
+  REQUIRE(m.constants.size() == 2);
+  CHECK(m.constants[0].value == "5");
+  CHECK(m.constants[1].name == "S");
+  CHECK(m.constants[1].value == "a#b");
+  CHECK_FALSE(unsupported_part(*m.root));
+  // An empty message is one uint8 on the wire.
+  TypeSet e;
+  auto empty = parse_ros2msg(e, "std_msgs/msg/Empty", "# nothing\n");
+  REQUIRE(empty.root->members.size() == 1);
+  CHECK(empty.root->members[0].name == "structure_needs_at_least_one_member");
+  // Errors name the schema, the line and what.
+  auto error_of = [](const std::string& name, const std::string& text) {
+    TypeSet t;
+    try {
+      parse_ros2msg(t, name, text);
+    } catch (const TypeError& err) {
+      return std::string(err.what());
+    }
+    return std::string("accepted");
+  };
+  CHECK(error_of("pkg/msg/A", "int32 a\nMissing m\n") ==
+        "ros2msg schema 'pkg/msg/A': line 2: unknown type 'Missing' (no MSG: pkg/Missing section in the schema)");
+  CHECK(error_of("pkg/msg/A", "int32[x] a\n") == "ros2msg schema 'pkg/msg/A': line 1: bad array length in 'int32[x]'");
+  CHECK(error_of("pkg/msg/A", "int32[<=0] a\n") == "ros2msg schema 'pkg/msg/A': line 1: bad sequence bound in 'int32[<=0]'");
+  CHECK(error_of("pkg/msg/A", "int32\n") == "ros2msg schema 'pkg/msg/A': line 1: 'int32': a field needs a type and a name");
+  CHECK(error_of("pkg/msg/A", "int32[2] X=1\n") == "ros2msg schema 'pkg/msg/A': line 1: constant X: constants cannot be arrays");
+  CHECK(error_of("pkg/msg/A", "int32 a" + sep + "int32 b\n") ==
+        "ros2msg schema 'pkg/msg/A': line 3: expected 'MSG: pkg/Type' after a separator, found 'int32 b'");
+  CHECK(error_of("pkg/msg/A", "B b" + sep + "MSG: pkg/B\nA a" + sep + "MSG: pkg/A\nint8 x") ==
+        "ros2msg schema 'pkg/msg/A': type pkg/A is defined twice");
+  CHECK(error_of("pkg/msg/A", "B b" + sep + "MSG: pkg/B\nA a\n") == "ros2msg schema 'pkg/msg/A': type pkg/A contains itself");
+  CHECK(error_of("A", "int8 x") == "ros2msg schema 'A': the name should be pkg/msg/Type");
+  TypeSet w;
+  auto ws = parse_ros2msg(w, "pkg/msg/W", "wstring w\n");
+  CHECK(unsupported_part(*ws.root).value_or("") == "pkg::msg::W.w: wstring is not supported");
 }

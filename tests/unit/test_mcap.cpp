@@ -4,12 +4,14 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <map>
 #include <random>
 #include <span>
+#include <sstream>
 
 #include "dockline/recorder/mcap.hpp"
 #include "test_support.hpp"
@@ -414,4 +416,80 @@ TEST_CASE("every MCAP variant of @mcap/core's writer is read with the right coun
   CHECK(out.find("/late  [test::Point]  count=8") != std::string::npos);
   CHECK(out.find("attachments:  2\n  calib.yaml  [application/yaml]  8 bytes") != std::string::npos);
   CHECK(out.find("metadata:     2\n  run  seed=7  who=npm\n  empty\n") != std::string::npos);
+}
+
+namespace {
+
+// Equal as JSON values: the same keys and lengths; numbers by value (64-bit integers by
+// their digits, doubles within 1e-12 relative); `path` names the first difference.
+bool same_json(const YAML::Node& a, const YAML::Node& b, const std::string& path, std::string* diff) {
+  auto differ = [&](const std::string& what) { return *diff = path + ": " + what, false; };
+  if (a.IsMap() != b.IsMap() || a.IsSequence() != b.IsSequence()) return differ("different kinds");
+  if (a.IsMap()) {
+    if (a.size() != b.size()) return differ(std::to_string(a.size()) + " vs " + std::to_string(b.size()) + " fields");
+    for (const auto& kv : a) {
+      const auto k = kv.first.as<std::string>();
+      if (!b[k]) return differ("no field " + k);
+      if (!same_json(kv.second, b[k], path + "." + k, diff)) return false;
+    }
+    return true;
+  }
+  if (a.IsSequence()) {
+    if (a.size() != b.size()) return differ(std::to_string(a.size()) + " vs " + std::to_string(b.size()) + " elements");
+    for (std::size_t i = 0; i < a.size(); ++i)
+      if (!same_json(a[i], b[i], path + "[" + std::to_string(i) + "]", diff)) return false;
+    return true;
+  }
+  const auto x = a.Scalar(), y = b.Scalar();
+  if (x == y) return true;
+  char* ex = nullptr;
+  char* ey = nullptr;
+  const double dx = std::strtod(x.c_str(), &ex), dy = std::strtod(y.c_str(), &ey);
+  const bool numbers = !x.empty() && !y.empty() && *ex == 0 && *ey == 0;
+  if (numbers && x.find_first_of(".eE") == std::string::npos && y.find_first_of(".eE") == std::string::npos)
+    return differ(x + " vs " + y);  // integers: digit for digit
+  if (numbers && std::abs(dx - dy) <= 1e-12 * std::max(std::abs(dx), std::abs(dy))) return true;
+  return differ("'" + x + "' vs '" + y + "'");
+}
+
+}  // namespace
+
+// A rosbag2-style file of ROS 2 types written by @foxglove/rosmsg2-serialization
+// (tests/npm/write_ros2_bag.mjs): `bag echo` decodes it from the ros2msg schemas alone.
+TEST_CASE("bag echo prints the values of a rosbag2 file's ROS 2 messages from their ros2msg schemas", "[.npm_ros2]") {
+  const char* dir_env = std::getenv("DOCKLINE_NPM_VARIANTS");
+  REQUIRE(dir_env);
+  const std::string file = std::string(dir_env) + "/ros2.mcap";
+  YAML::Node expect = YAML::LoadFile(std::string(dir_env) + "/ros2.json");
+  for (const char* topic : {"/chatter", "/everything", "/empty"}) {
+    CAPTURE(topic);
+    dockline::testing::Child echo({dockline::testing::dockline_bin(), "bag", "echo", file, topic, "--json"});
+    REQUIRE(echo.wait_exit(30) == 0);
+    std::istringstream lines(echo.output());
+    std::string line;
+    std::size_t i = 0;
+    while (std::getline(lines, line)) {
+      if (line.empty()) continue;
+      REQUIRE(i < expect[topic].size());
+      std::string diff;
+      CAPTURE(line);
+      CHECK(same_json(expect[topic][i], YAML::Load(line), topic, &diff));
+      if (!diff.empty()) FAIL_CHECK(diff);
+      ++i;
+    }
+    CHECK(i == expect[topic].size());
+  }
+  // YAML, and -n.
+  dockline::testing::Child yaml({dockline::testing::dockline_bin(), "bag", "echo", file, "/chatter", "-n", "2"});
+  REQUIRE(yaml.wait_exit(30) == 0);
+  CHECK(yaml.output() == "data: hello 0\n---\ndata: ''\n---\n");
+  // Bad requests say what and where.
+  dockline::testing::Child none({dockline::testing::dockline_bin(), "bag", "echo", file, "/nope"});
+  REQUIRE(none.wait_exit(30) == 2);
+  CHECK(none.output().find("no topic /nope (topics: /chatter, /everything, /empty)") != std::string::npos);
+  // rosbag2's QoS, summarised by bag info.
+  dockline::testing::Child info({dockline::testing::dockline_bin(), "bag", "info", file});
+  REQUIRE(info.wait_exit(30) == 0);
+  CHECK(info.output().find("/chatter  [std_msgs/msg/String]  count=12") != std::string::npos);
+  CHECK(info.output().find("count=12  rate=10.91 Hz  encoding=cdr  qos=reliable volatile\n") != std::string::npos);
 }

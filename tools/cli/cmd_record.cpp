@@ -10,9 +10,12 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <set>
 #include <thread>
+
+#include <yaml-cpp/yaml.h>
 
 #include "cli.hpp"
 #include "dockline/bringup/spawn.hpp"
@@ -20,6 +23,8 @@
 #include "dockline/core/names.hpp"
 #include "dockline/core/pubsub.hpp"
 #include "dockline/core/runtime.hpp"
+#include "dockline/introspection/dynamic_cdr.hpp"
+#include "dockline/introspection/ros2msg.hpp"
 #include "dockline/recorder/mcap.hpp"
 #include "dockline/recorder/raw_cdr.hpp"
 #include "dockline/recorder/recorder.hpp"
@@ -106,10 +111,130 @@ int cmd_record(Args a) {
 
 // ---- bag -----------------------------------------------------------------------
 
+namespace {
+
+// How one channel's messages are printed by `bag echo`: from the channel's schema.
+using Printer = std::function<std::string(std::span<const uint8_t>, bool json, bool full)>;
+
+struct Ros2Decoder {
+  introspection::TypeSet types;
+  introspection::Ros2Msg msg;
+};
+
+Printer printer_for(const mcap::Reader& r, const mcap::Channel& c) {
+  const mcap::Schema* s = r.schema_of(c);
+  const std::string where = r.path() + ": topic " + c.topic;
+  if (c.message_encoding == "json")
+    return [](std::span<const uint8_t> d, bool, bool) { return std::string(d.begin(), d.end()) + "\n"; };
+  if (c.message_encoding != "cdr")
+    throw Error(where + ": message encoding '" + c.message_encoding + "' cannot be decoded (cdr and json can)");
+  if (!s) throw Error(where + ": a cdr channel without a schema cannot be decoded");
+  if (s->encoding == "ros2msg") {
+    auto dec = std::make_shared<Ros2Decoder>();
+    try {
+      dec->msg = introspection::parse_ros2msg(dec->types, s->name, s->data);
+    } catch (const introspection::TypeError& e) {
+      throw Error(where + ": " + e.what());
+    }
+    if (auto why = introspection::unsupported_part(*dec->msg.root)) throw Error(where + ": " + *why);
+    return [dec](std::span<const uint8_t> d, bool json, bool full) {
+      auto v = introspection::decode(*dec->msg.root, d);
+      return json ? introspection::to_json(v) + "\n" : introspection::to_yaml(v, full ? 0 : 16);
+    };
+  }
+  if (s->encoding == "omgidl") {
+    auto it = c.metadata.find("dds_type");
+    const reflect::TypeInfo* t = reflect::find_type(it != c.metadata.end() ? it->second : s->name);
+    if (!t)
+      throw Error(where + ": omgidl schema '" + s->name +
+                  "' is not one of dockline's types (other writers' omgidl schemas are not decoded yet)");
+    return [t](std::span<const uint8_t> d, bool json, bool full) {
+      auto sample = reflect::deserialize(*t, d);
+      return json ? reflect::to_json(*t, sample.get()) + "\n" : reflect::to_yaml(*t, sample.get(), full ? 0 : 16);
+    };
+  }
+  throw Error(where + ": schema encoding '" + s->encoding + "' cannot be decoded (ros2msg and omgidl can)");
+}
+
+// rosbag2's `offered_qos_profiles` channel metadata (a YAML list, one profile per
+// publisher; the policies as numbers, rmw's enums, or as names in newer rosbag2) in
+// dockline's words: "reliable volatile", "reliable transient_local keep_last(10)", "+N
+// more" for further publishers.
+// "?" when there is none or it cannot be read.
+std::string rosbag2_qos(const mcap::Channel& c) {
+  auto it = c.metadata.find("offered_qos_profiles");
+  if (it == c.metadata.end()) return "?";
+  try {
+    YAML::Node list = YAML::Load(it->second);
+    if (!list.IsSequence() || list.size() == 0) return "?";
+    const YAML::Node p = list[0];
+    auto policy = [&](const char* key, std::initializer_list<const char*> names) -> std::string {
+      const YAML::Node v = p[key];
+      if (!v || !v.IsScalar()) return "?";
+      int k = -1;
+      try {
+        k = v.as<int>();
+      } catch (const YAML::Exception&) {
+        return v.Scalar();  // a name already
+      }
+      std::size_t i = 0;
+      for (const char* n : names)
+        if (static_cast<int>(i++) == k) return n;
+      return "?";
+    };
+    std::string rel = policy("reliability", {"system_default", "reliable", "best_effort", "unknown", "best_available"});
+    std::string dur = policy("durability", {"system_default", "transient_local", "volatile", "unknown", "best_available"});
+    std::string hist = policy("history", {"system_default", "keep_last", "keep_all", "unknown"});
+    // rosbag2 records the history of an offered profile as unknown (3): discovery does not
+    // carry it. Only a known one is shown.
+    std::string out = rel + " " + dur;
+    if (hist == "keep_last" || hist == "keep_all") out += " " + hist;
+    if (hist == "keep_last" && p["depth"]) out += "(" + p["depth"].Scalar() + ")";
+    if (list.size() > 1) out += " +" + std::to_string(list.size() - 1) + " more";
+    return out;
+  } catch (const YAML::Exception&) {
+    return "?";
+  }
+}
+
+}  // namespace
+
 int cmd_bag(Args a) {
-  if (a.rest().empty()) throw Error("usage: dockline bag info FILE | bag recover FILE [-o OUT]");
+  if (a.rest().empty())
+    throw Error("usage: dockline bag info FILE | bag echo FILE TOPIC [-n N] [--json] [--full] | bag recover FILE [-o OUT]");
   std::string sub = a.rest()[0];
   a.rest().erase(a.rest().begin());
+  if (sub == "echo") {
+    const bool json = a.flag("--json");
+    const bool full = a.flag("--full");
+    const auto count = static_cast<uint64_t>(a.number("-n", 0, 0, 1e12));
+    a.no_more_options();
+    if (a.rest().size() != 2) throw Error("usage: dockline bag echo FILE TOPIC [-n N] [--json] [--full]");
+    mcap::Reader r(a.rest()[0]);
+    const std::string topic = a.rest()[1];
+    std::map<uint16_t, Printer> printers;
+    std::string known;
+    for (auto& [id, c] : r.channels()) {
+      known += (known.empty() ? "" : ", ") + c.topic;
+      if (c.topic == topic) printers[id] = printer_for(r, c);
+    }
+    if (printers.empty()) throw Error(r.path() + ": no topic " + topic + " (topics: " + (known.empty() ? "none" : known) + ")");
+    uint64_t n = 0;
+    r.for_each({{topic}, {}, {}}, [&](const mcap::MessageView& m) {
+      std::string out;
+      try {
+        out = printers.at(m.channel->id)(m.data, json, full);
+      } catch (const std::exception& e) {
+        throw Error(r.path() + ": topic " + topic + " message " + std::to_string(n) + " (sequence " +
+                    std::to_string(m.sequence) + ", log time " + std::to_string(m.log_time) + "): " + e.what());
+      }
+      std::fputs(out.c_str(), stdout);
+      if (!json) std::fputs("---\n", stdout);
+      return ++n < count || count == 0;
+    });
+    std::fflush(stdout);
+    return 0;
+  }
   if (sub == "info") {
     a.no_more_options();
     if (a.rest().size() != 1) throw Error("usage: dockline bag info FILE");
@@ -142,9 +267,10 @@ int cmd_bag(Args a) {
       char rate[32] = "n/a";
       if (dur > 0) std::snprintf(rate, sizeof rate, "%.2f Hz", static_cast<double>(n) / dur);
       auto q = c.metadata.find("qos");
+      std::string qos = q != c.metadata.end() ? q->second : rosbag2_qos(c);
       std::printf("  %s  [%s]  count=%llu  rate=%s  encoding=%s  qos=%s\n", c.topic.c_str(),
                   s ? s->name.c_str() : (c.schema_id == 0 ? "no schema" : "?"), (unsigned long long)n, rate,
-                  c.message_encoding.c_str(), q != c.metadata.end() ? q->second.c_str() : "?");
+                  c.message_encoding.c_str(), qos.c_str());
     }
     std::printf("attachments:  %zu\n", r.attachments().size());
     for (auto& at : r.attachments())
@@ -173,7 +299,7 @@ int cmd_bag(Args a) {
                 (unsigned long long)std::filesystem::file_size(in), dst.c_str());
     return 0;
   }
-  throw Error("unknown bag command '" + sub + "' (info, recover)");
+  throw Error("unknown bag command '" + sub + "' (info, echo, recover)");
 }
 
 // ---- play ----------------------------------------------------------------------

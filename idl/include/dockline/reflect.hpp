@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
@@ -74,6 +75,12 @@ std::string to_yaml(const TypeInfo& t, const void* sample, std::size_t max_seq =
 // whose normalised end lies past its size is refused. False: malformed, `bytes` unchanged
 // in length (its content may be partly swapped).
 bool normalize_cdr(const dds_topic_descriptor_t& desc, std::vector<char>& bytes, bool bswap, uint32_t xcdr_version);
+
+// One serialized sample as recorded or received (its 4-byte encapsulation header first:
+// CDR or CDR2, either byte order) turned into the C struct of `t`, validated through
+// normalize_cdr. The sample is freed (with its sequences and strings) with the pointer.
+// Throws std::runtime_error saying what is wrong with the bytes.
+std::shared_ptr<void> deserialize(const TypeInfo& t, std::span<const uint8_t> data);
 
 // The text rules every printer shares (this reflection, and the discovered types of
 // components/introspection): a YAML scalar (plain, single- or double-quoted as needed), a
