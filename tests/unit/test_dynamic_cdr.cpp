@@ -13,6 +13,7 @@
 
 #include "dockline/introspection/dynamic_cdr.hpp"
 #include "dockline/introspection/dynamic_type.hpp"
+#include "dockline/introspection/omgidl.hpp"
 #include "dockline/introspection/ros2msg.hpp"
 #include "dockline/introspection/type_object.hpp"
 #include "foreign_types.h"
@@ -571,4 +572,54 @@ TEST_CASE("ros2msg schemas become types: nesting, arrays, bounds, constants, and
   TypeSet w;
   auto ws = parse_ros2msg(w, "pkg/msg/W", "wstring w\n");
   CHECK(unsupported_part(*ws.root).value_or("") == "pkg::msg::W.w: wstring is not supported");
+}
+
+// OMG IDL schemas of other writers (MCAP omgidl): the types they describe, and clear errors.
+TEST_CASE("omgidl schemas become types: modules, scoped names, constants, enums, typedefs, and errors with the line", "[omgidl]") {
+  TypeSet ts;
+  const DynType* t = parse_omgidl(ts, "a::b::S",
+                                  "#include \"x.idl\"\n// comment\nmodule a {\n  const long N = 2 * (3 + 1);\n"
+                                  "  enum E { X, @value(7) Y, Z };\n  typedef float F[N - 6];\n  struct P { double v; };\n"
+                                  "  module b {\n    /* block */ @mutable struct S : ::a::P {\n      @key @id(10) uint32 id;\n"
+                                  "      sequence<P, N> ps; string<5> s, t; E e; F f; unsigned long long u; long double ld;\n"
+                                  "      octet m[2][3];\n    };\n  };\n};\n");
+  REQUIRE(t);
+  CHECK(ts.root == t);
+  CHECK(t->name == "a::b::S");
+  CHECK(t->extensibility == Extensibility::Mutable);
+  REQUIRE(t->base);
+  CHECK(t->base->name == "a::P");
+  CHECK(t->base->extensibility == Extensibility::Final);  // no annotation: final, as Foxglove reads it
+  REQUIRE(t->members.size() == 9);
+  CHECK(t->members[0].key);
+  CHECK(t->members[0].id == 10);
+  CHECK(t->members[1].id == 11);
+  CHECK(t->members[1].type->bound == 8);
+  CHECK(t->members[1].type->element->name == "a::P");
+  CHECK(t->members[3].name == "t");
+  CHECK(t->members[3].type->bound == 5);
+  REQUIRE(t->members[4].type->literals.size() == 3);
+  CHECK(t->members[4].type->literals[2].value == 8);
+  CHECK(t->members[5].type->dims == std::vector<std::uint32_t>{2});
+  CHECK(t->members[6].type->kind == TypeKind::UInt64);
+  CHECK(unsupported_part(*t).value_or("") == "a::b::S.ld: long double (float128) is not supported");
+  CHECK(t->members[8].type->dims == std::vector<std::uint32_t>{2, 3});
+  auto error_of = [](const std::string& root, const std::string& text) {
+    TypeSet s;
+    try {
+      parse_omgidl(s, root, text);
+    } catch (const TypeError& err) {
+      return std::string(err.what());
+    }
+    return std::string("accepted");
+  };
+  CHECK(error_of("m::A", "module m {\n struct A { Missing x; };\n};") == "omgidl schema 'm::A': line 2: unknown type 'Missing'");
+  CHECK(error_of("m::A", "module m { struct A { long x } };") == "omgidl schema 'm::A': line 1: expected ';', found '}'");
+  CHECK(error_of("m::A", "module m { struct A { long x[0]; }; };") ==
+        "omgidl schema 'm::A': line 1: an array length must be positive, not 0");
+  CHECK(error_of("m::A", "module m { struct A { long x[K]; }; };") == "omgidl schema 'm::A': line 1: unknown constant 'K'");
+  CHECK(error_of("m::A", "module m { union U switch (long) { case 1: long a; }; };") ==
+        "omgidl schema 'm::A': line 1: union types are not supported");
+  CHECK(error_of("m::B", "module m { struct A { long x; }; };") == "omgidl schema 'm::B': the schema does not define m::B");
+  CHECK(error_of("m::A", "module m { struct A { long x; };\n/* open") == "omgidl schema 'm::A': line 2: unterminated comment");
 }

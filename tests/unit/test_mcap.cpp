@@ -455,8 +455,9 @@ bool same_json(const YAML::Node& a, const YAML::Node& b, const std::string& path
 }  // namespace
 
 // A rosbag2-style file of ROS 2 types written by @foxglove/rosmsg2-serialization
-// (tests/npm/write_ros2_bag.mjs): `bag echo` decodes it from the ros2msg schemas alone.
-TEST_CASE("bag echo prints the values of a rosbag2 file's ROS 2 messages from their ros2msg schemas", "[.npm_ros2]") {
+// (tests/npm/write_ros2_bag.mjs), and a file of a foreign omgidl type written by
+// @foxglove/omgidl-serialization: `bag echo` decodes both from their schemas alone.
+TEST_CASE("bag echo prints the values of ROS 2 messages from ros2msg schemas and of another writer's omgidl types", "[.npm_ros2]") {
   const char* dir_env = std::getenv("DOCKLINE_NPM_VARIANTS");
   REQUIRE(dir_env);
   const std::string file = std::string(dir_env) + "/ros2.mcap";
@@ -478,6 +479,26 @@ TEST_CASE("bag echo prints the values of a rosbag2 file's ROS 2 messages from th
       ++i;
     }
     CHECK(i == expect[topic].size());
+  }
+  // Another writer's omgidl schema (tests/npm/write_omgidl_bag.mjs): decoded from the IDL text.
+  const std::string omg = std::string(dir_env) + "/omgidl.mcap";
+  YAML::Node expect_omg = YAML::LoadFile(std::string(dir_env) + "/omgidl.json");
+  dockline::testing::Child pose({dockline::testing::dockline_bin(), "bag", "echo", omg, "/pose", "--json"});
+  REQUIRE(pose.wait_exit(30) == 0);
+  {
+    std::istringstream lines(pose.output());
+    std::string line;
+    std::size_t i = 0;
+    while (std::getline(lines, line)) {
+      if (line.empty()) continue;
+      REQUIRE(i < expect_omg["/pose"].size());
+      std::string diff;
+      CAPTURE(line);
+      CHECK(same_json(expect_omg["/pose"][i], YAML::Load(line), "/pose", &diff));
+      if (!diff.empty()) FAIL_CHECK(diff);
+      ++i;
+    }
+    CHECK(i == expect_omg["/pose"].size());
   }
   // YAML, and -n.
   dockline::testing::Child yaml({dockline::testing::dockline_bin(), "bag", "echo", file, "/chatter", "-n", "2"});

@@ -24,6 +24,7 @@
 #include "dockline/core/pubsub.hpp"
 #include "dockline/core/runtime.hpp"
 #include "dockline/introspection/dynamic_cdr.hpp"
+#include "dockline/introspection/omgidl.hpp"
 #include "dockline/introspection/ros2msg.hpp"
 #include "dockline/recorder/mcap.hpp"
 #include "dockline/recorder/raw_cdr.hpp"
@@ -145,9 +146,20 @@ Printer printer_for(const mcap::Reader& r, const mcap::Channel& c) {
   if (s->encoding == "omgidl") {
     auto it = c.metadata.find("dds_type");
     const reflect::TypeInfo* t = reflect::find_type(it != c.metadata.end() ? it->second : s->name);
-    if (!t)
-      throw Error(where + ": omgidl schema '" + s->name +
-                  "' is not one of dockline's types (other writers' omgidl schemas are not decoded yet)");
+    if (!t) {  // another writer's type: from the IDL text
+      auto types = std::make_shared<introspection::TypeSet>();
+      const introspection::DynType* root = nullptr;
+      try {
+        root = introspection::parse_omgidl(*types, s->name, s->data);
+      } catch (const introspection::TypeError& e) {
+        throw Error(where + ": " + e.what());
+      }
+      if (auto why = introspection::unsupported_part(*root)) throw Error(where + ": " + *why);
+      return [types, root](std::span<const uint8_t> d, bool json, bool full) {
+        auto v = introspection::decode(*root, d);
+        return json ? introspection::to_json(v) + "\n" : introspection::to_yaml(v, full ? 0 : 16);
+      };
+    }
     return [t](std::span<const uint8_t> d, bool json, bool full) {
       auto sample = reflect::deserialize(*t, d);
       return json ? reflect::to_json(*t, sample.get()) + "\n" : reflect::to_yaml(*t, sample.get(), full ? 0 : 16);
