@@ -4,7 +4,7 @@
 # repository's real files of that kind). A crash, leak, sanitizer report or escaped
 # exception stops the target and leaves its input in build-fuzz/findings/<target>/.
 #   tools/fuzz.sh [--seconds S | --runs N] [TARGET...]
-#   targets: oculus mcap yaml launch typeobject reflect (default: all)
+#   targets: oculus mcap yaml launch typeobject reflect schema (default: all)
 # The code under test is built here with the sanitizers; launch, typeobject and reflect link
 # the rest (core, Cyclone) from the normal build in build/ (made first when missing).
 # --runs N: N inputs from seed 1, the same every time (what tools/test.sh runs); --seconds S
@@ -19,11 +19,11 @@ while [ $# -gt 0 ]; do
     --seconds) seconds="$2"; shift 2 ;;
     --seconds=*) seconds="${1#*=}"; shift ;;
     --runs) runs="$2"; shift 2 ;;
-    oculus|mcap|yaml|launch|typeobject|reflect) targets+=("$1"); shift ;;
-    *) echo "fuzz.sh: unknown argument '$1' (--seconds S | --runs N, targets: oculus mcap yaml launch typeobject reflect)" >&2; exit 2 ;;
+    oculus|mcap|yaml|launch|typeobject|reflect|schema) targets+=("$1"); shift ;;
+    *) echo "fuzz.sh: unknown argument '$1' (--seconds S | --runs N, targets: oculus mcap yaml launch typeobject reflect schema)" >&2; exit 2 ;;
   esac
 done
-[ ${#targets[@]} -gt 0 ] || targets=(oculus mcap yaml launch typeobject reflect)
+[ ${#targets[@]} -gt 0 ] || targets=(oculus mcap yaml launch typeobject reflect schema)
 
 tools/setup.sh >/dev/null
 SUDO=""
@@ -68,6 +68,9 @@ want yaml && build yaml tests/fuzz/fuzz_yaml.cpp components/sim/src/scenario.cpp
 want launch && build launch -DDOCKLINE_SOURCE_DIR="\"$PWD\"" tests/fuzz/fuzz_launch.cpp bringup/src/launch.cpp -- "${built[@]}" -ldockline_core -ldockline_base -ldockline_msgs -lddsc -lyaml-cpp
 want typeobject && build typeobject tests/fuzz/fuzz_typeobject.cpp components/introspection/src/type_object.cpp components/introspection/src/dynamic_type.cpp \
   components/introspection/src/dynamic_cdr.cpp components/introspection/src/value_format.cpp -- "${built[@]}" -ldockline_msgs -lddsc
+want schema && build schema tests/fuzz/fuzz_schema.cpp components/introspection/src/ros2msg.cpp components/introspection/src/omgidl.cpp \
+  components/introspection/src/dynamic_type.cpp components/introspection/src/dynamic_cdr.cpp components/introspection/src/value_format.cpp \
+  idl/reflect_print.cpp build/idl/generated/dockline_msgs_reflection.cpp -- "${built[@]}" -ldockline_msgs -lddsc
 want reflect && build reflect tests/fuzz/fuzz_reflect.cpp idl/reflect_print.cpp build/idl/generated/dockline_msgs_reflection.cpp -- "${built[@]}" -ldockline_msgs -lddsc
 
 status=0
@@ -79,6 +82,7 @@ for t in "${targets[@]}"; do
     launch) seeds=(tests/fuzz/corpus/launch bringup tests/data) ;;
     typeobject) seeds=(tests/fuzz/corpus/typeobject) ;;
     reflect) seeds=(tests/fuzz/corpus/reflect) ;;
+    schema) seeds=(tests/fuzz/corpus/schema) ;;
   esac
   mkdir -p "$out/corpus/$t" "$out/findings/$t"
   if [ -n "$runs" ]; then budget=(-runs="$runs" -seed=1); what="$runs runs from seed 1"
