@@ -6,7 +6,7 @@ pkg_check_modules(DOCKLINE_LZ4 REQUIRED IMPORTED_TARGET liblz4)
 find_package(ZLIB REQUIRED)  # crc32 (the IEEE CRC that MCAP uses)
 
 # The MCAP format alone (no DDS): writer and reader.
-add_library(dockline_mcap STATIC src/mcap_writer.cpp src/mcap_reader.cpp)
+add_library(dockline_mcap STATIC src/mcap_writer.cpp src/mcap_reader.cpp src/mcap_bag.cpp)
 target_include_directories(dockline_mcap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(dockline_mcap PUBLIC dockline_base
   PRIVATE PkgConfig::DOCKLINE_ZSTD PkgConfig::DOCKLINE_LZ4 ZLIB::ZLIB)

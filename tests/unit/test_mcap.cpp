@@ -514,3 +514,98 @@ TEST_CASE("bag echo prints the values of ROS 2 messages from ros2msg schemas and
   CHECK(info.output().find("/chatter  [std_msgs/msg/String]  count=12") != std::string::npos);
   CHECK(info.output().find("count=12  rate=10.91 Hz  encoding=cdr  qos=reliable volatile\n") != std::string::npos);
 }
+
+// A recording over several files: a rosbag2 bag (metadata.yaml), dockline's own split
+// files, files whose times interleave, and the errors.
+TEST_CASE("a bag of split files opens as one: joined channels, added counts, messages in order", "[mcap][bag]") {
+  TempDir d;
+  // Three files, each numbering its own schemas and channels (file 1 adds /c first, so
+  // its /a has another id), times in sequence: 0-9, 10-19, 20-29 (ms).
+  auto write = [&](const std::string& name, int from, bool c_first) {
+    Writer w(d.path() + "/" + name, {});
+    uint16_t sc = 0, chc = 0;
+    if (c_first) {
+      sc = w.add_schema("pkg::C_", "omgidl", "module pkg { struct C_ { long c; }; };");
+      chc = w.add_channel(sc, "/c", "cdr");
+    }
+    uint16_t sa = w.add_schema("pkg::A_", "omgidl", "module pkg { struct A_ { long x; }; };");
+    uint16_t cha = w.add_channel(sa, "/a", "cdr", {{"qos", "q"}});
+    for (int i = from; i < from + 10; ++i) {
+      std::vector<uint8_t> b{static_cast<uint8_t>(i)};
+      w.write(cha, static_cast<uint32_t>(i), static_cast<uint64_t>(i) * 1'000'000, 0, b);
+      if (chc && i % 2) w.write(chc, static_cast<uint32_t>(i), static_cast<uint64_t>(i) * 1'000'000, 0, b);
+    }
+    w.close();
+  };
+  write("bag_0.mcap", 0, false);
+  write("bag_1.mcap", 10, true);
+  write("bag_2.mcap", 20, false);
+  auto check = [&](const Bag& b) {
+    CHECK(b.files().size() == 3);
+    CHECK(b.channels().size() == 2);
+    CHECK(b.schemas().size() == 2);
+    const Channel* a = b.channel("/a");
+    REQUIRE(a);
+    CHECK(b.schema_of(*a)->name == "pkg::A_");
+    CHECK(a->metadata.at("qos") == "q");
+    CHECK(b.statistics().message_count == 35);
+    CHECK(b.statistics().channel_message_counts.at(a->id) == 30);
+    CHECK(b.statistics().channel_message_counts.at(b.channel("/c")->id) == 5);
+    CHECK(b.statistics().message_start_time == 0);
+    CHECK(b.statistics().message_end_time == 29'000'000);
+    std::vector<std::pair<std::string, uint32_t>> got;
+    b.for_each([&](const MessageView& m) { return got.emplace_back(m.channel->topic, m.sequence), true; });
+    REQUIRE(got.size() == 35);
+    for (std::size_t i = 1; i < got.size(); ++i) CHECK(got[i - 1].second <= got[i].second);
+    std::size_t n = 0;
+    b.for_each({{"/c"}, {}, {}}, [&](const MessageView& m) { CHECK(m.channel->topic == "/c"); return ++n, true; });
+    CHECK(n == 5);
+  };
+  // dockline's own split files: the directory.
+  check(Bag(d.path()));
+  // rosbag2: metadata.yaml lists them (here out of time order: read in time order anyway).
+  d.write("metadata.yaml",
+          "rosbag2_bagfile_information:\n  version: 5\n  storage_identifier: mcap\n  relative_file_paths:\n"
+          "    - bag_1.mcap\n    - bag_0.mcap\n    - bag_2.mcap\n");
+  check(Bag(d.path()));
+  check(Bag(d.path() + "/metadata.yaml"));
+  Bag one(d.path() + "/bag_1.mcap");
+  CHECK(one.files().size() == 1);
+  CHECK(one.statistics().message_count == 15);
+  // Files whose times interleave: merged.
+  TempDir o;
+  Writer w1(o.path() + "/x_0.mcap", {}), w2(o.path() + "/x_1.mcap", {});
+  uint16_t c1 = w1.add_channel(0, "/t", "json"), c2 = w2.add_channel(0, "/t", "json");
+  for (uint32_t i = 0; i < 20; ++i) {
+    std::vector<uint8_t> b{'1'};
+    (i % 2 ? w2 : w1).write(i % 2 ? c2 : c1, i, i * 1000, 0, b);
+  }
+  w1.close();
+  w2.close();
+  Bag mixed(o.path());
+  std::vector<uint32_t> seqs;
+  mixed.for_each([&](const MessageView& m) { return seqs.push_back(m.sequence), true; });
+  REQUIRE(seqs.size() == 20);
+  for (uint32_t i = 0; i < 20; ++i) CHECK(seqs[i] == i);
+  CHECK(mixed.channels().size() == 1);
+  CHECK(mixed.schema_of(mixed.channels().begin()->second) == nullptr);
+  // Errors name the file and what.
+  auto error_of = [](const std::string& p) {
+    try {
+      Bag b(p);
+    } catch (const dockline::Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("opened");
+  };
+  TempDir e;
+  CHECK(error_of(e.path()) == e.path() + ": no metadata.yaml and no split files (NAME_0.mcap, NAME_1.mcap, ...)");
+  e.write("metadata.yaml", "rosbag2_bagfile_information:\n  storage_identifier: mcap\n  relative_file_paths: [gone_0.mcap]\n");
+  CHECK(error_of(e.path()) == e.path() + "/metadata.yaml: lists gone_0.mcap, which is not a file in " + e.path());
+  e.write("metadata.yaml", "rosbag2_bagfile_information:\n  storage_identifier: sqlite3\n  relative_file_paths: [a.db3]\n");
+  CHECK(error_of(e.path()) == e.path() + "/metadata.yaml: storage 'sqlite3' (only mcap bags are read; sqlite3 bags are not)");
+  e.write("metadata.yaml", "just: text\n");
+  CHECK(error_of(e.path()) == e.path() + "/metadata.yaml: no rosbag2_bagfile_information: not a rosbag2 metadata.yaml");
+  e.write("metadata.yaml", "a: [\n");
+  CHECK(error_of(e.path()).find(e.path() + "/metadata.yaml:") == 0);
+}

@@ -122,7 +122,7 @@ struct Ros2Decoder {
   introspection::Ros2Msg msg;
 };
 
-Printer printer_for(const mcap::Reader& r, const mcap::Channel& c) {
+Printer printer_for(const mcap::Bag& r, const mcap::Channel& c) {
   const mcap::Schema* s = r.schema_of(c);
   const std::string where = r.path() + ": topic " + c.topic;
   if (c.message_encoding == "json")
@@ -213,7 +213,7 @@ std::string rosbag2_qos(const mcap::Channel& c) {
 
 int cmd_bag(Args a) {
   if (a.rest().empty())
-    throw Error("usage: dockline bag info FILE | bag echo FILE TOPIC [-n N] [--json] [--full] | bag recover FILE [-o OUT]");
+    throw Error("usage: dockline bag info BAG | bag echo BAG TOPIC [-n N] [--json] [--full] | bag recover FILE [-o OUT]  (BAG: an MCAP file, a rosbag2 directory or its metadata.yaml, or a directory of split files)");
   std::string sub = a.rest()[0];
   a.rest().erase(a.rest().begin());
   if (sub == "echo") {
@@ -221,8 +221,8 @@ int cmd_bag(Args a) {
     const bool full = a.flag("--full");
     const auto count = static_cast<uint64_t>(a.number("-n", 0, 0, 1e12));
     a.no_more_options();
-    if (a.rest().size() != 2) throw Error("usage: dockline bag echo FILE TOPIC [-n N] [--json] [--full]");
-    mcap::Reader r(a.rest()[0]);
+    if (a.rest().size() != 2) throw Error("usage: dockline bag echo BAG TOPIC [-n N] [--json] [--full]");
+    mcap::Bag r(a.rest()[0]);
     const std::string topic = a.rest()[1];
     std::map<uint16_t, Printer> printers;
     std::string known;
@@ -249,8 +249,8 @@ int cmd_bag(Args a) {
   }
   if (sub == "info") {
     a.no_more_options();
-    if (a.rest().size() != 1) throw Error("usage: dockline bag info FILE");
-    mcap::Reader r(a.rest()[0]);
+    if (a.rest().size() != 1) throw Error("usage: dockline bag info BAG");
+    mcap::Bag r(a.rest()[0]);
     auto& st = r.statistics();
     std::set<std::string> comps;
     uint64_t csize = 0, usize = 0;
@@ -263,6 +263,10 @@ int cmd_bag(Args a) {
     for (auto& c : comps) comp += (comp.empty() ? "" : ",") + c;
     double dur = st.message_count ? seconds(st.message_end_time - st.message_start_time) : 0;
     std::printf("file:         %s\n", r.path().c_str());
+    if (r.files().size() > 1 || r.files().front() != r.path()) {
+      std::printf("files:        %zu\n", r.files().size());
+      for (auto& f : r.files()) std::printf("  %s\n", f.c_str());
+    }
     std::printf("size:         %llu bytes (%.1f MB)\n", (unsigned long long)r.file_size(), static_cast<double>(r.file_size()) / 1e6);
     std::printf("summary:      %s\n", r.has_summary() ? "yes (indexed)" : "no (read by a linear scan)");
     std::printf("duration:     %.3f s\n", dur);
@@ -345,8 +349,8 @@ int cmd_play(Args a) {
   bool quiet = a.flag("--no-progress");
   a.no_more_options();
   if (a.rest().size() != 1)
-    throw Error("usage: dockline play FILE.mcap [--rate R] [--loop] [--topics T ...] [--start S] [--duration S] [--wait-for-readers S]");
-  mcap::Reader r(a.rest()[0]);
+    throw Error("usage: dockline play BAG [--rate R] [--loop] [--topics T ...] [--start S] [--duration S] [--wait-for-readers S]");
+  mcap::Bag r(a.rest()[0]);
   for (auto& t : topics) t = ros_topic_name(t);
   init_runtime("play");
   catch_stop();

@@ -171,6 +171,42 @@ class Reader {
   std::unique_ptr<Impl> p_;
 };
 
+// ---- bags of several files -----------------------------------------------------
+
+// A recording that may span files: one MCAP file; a rosbag2 bag (its directory, or its
+// metadata.yaml, whose relative_file_paths list the split files in order); or a directory
+// of files split by `dockline record --split-size` (NAME_0.mcap, NAME_1.mcap, ... in index
+// order). Channels and schemas of the files are joined by topic, encodings and schema
+// (each file numbers its own), statistics added up, and messages come in log-time order
+// across the files (ties in file order). Throws Error for a missing or unreadable file or
+// metadata.yaml, FormatError as Reader does.
+class Bag {
+ public:
+  explicit Bag(const std::string& path);
+  ~Bag();
+  Bag(const Bag&) = delete;
+  Bag& operator=(const Bag&) = delete;
+
+  const std::string& path() const;                // as given
+  const std::vector<std::string>& files() const;  // the MCAP files, in order
+  uint64_t file_size() const;                     // of all files
+  bool has_summary() const;                       // every file has one
+  const std::map<uint16_t, Schema>& schemas() const;
+  const std::map<uint16_t, Channel>& channels() const;
+  const Channel* channel(std::string_view topic) const;
+  const Schema* schema_of(const Channel& c) const;
+  const Statistics& statistics() const;
+  const std::vector<ChunkInfo>& chunks() const;            // of every file
+  const std::vector<AttachmentInfo>& attachments() const;  // of every file (offsets within their own)
+  const std::vector<MetadataInfo>& metadata() const;
+  void for_each(const ReadOptions& o, const std::function<bool(const MessageView&)>& fn) const;
+  void for_each(const std::function<bool(const MessageView&)>& fn) const { for_each({}, fn); }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> p_;
+};
+
 // ---- recovery ------------------------------------------------------------------
 
 struct RecoverResult {
