@@ -40,13 +40,13 @@ constexpr uint32_t kXcdr1 = 1;  // dockline's types are @final: XCDR1, as Cyclon
 // An opened recording and the names of what it holds, for error messages.
 struct Recording {
   std::string file;
-  std::unique_ptr<mcap::Reader> r;
+  std::unique_ptr<mcap::Bag> r;  // a file, or a bag of several
   uint64_t t0 = 0, t1 = 0;  // log time span [ns]
 
   explicit Recording(const std::string& path) : file(path) {
     if (!std::filesystem::exists(path)) throw Error(path + ": no such file");
     try {
-      r = std::make_unique<mcap::Reader>(path);
+      r = std::make_unique<mcap::Bag>(path);
     } catch (const mcap::FormatError& e) {
       throw Error(path + " is not a readable MCAP recording: " + e.what());
     }
