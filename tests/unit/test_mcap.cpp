@@ -462,44 +462,29 @@ TEST_CASE("bag echo prints the values of ROS 2 messages from ros2msg schemas and
   REQUIRE(dir_env);
   const std::string file = std::string(dir_env) + "/ros2.mcap";
   YAML::Node expect = YAML::LoadFile(std::string(dir_env) + "/ros2.json");
-  for (const char* topic : {"/chatter", "/everything", "/empty"}) {
-    CAPTURE(topic);
-    dockline::testing::Child echo({dockline::testing::dockline_bin(), "bag", "echo", file, topic, "--json"});
+  // `bag echo --json` of a topic prints one line per message, each the value written.
+  auto check_echo = [](const std::string& f, const std::string& topic, const YAML::Node& want) {
+    CAPTURE(f, topic);
+    dockline::testing::Child echo({dockline::testing::dockline_bin(), "bag", "echo", f, topic, "--json"});
     REQUIRE(echo.wait_exit(30) == 0);
     std::istringstream lines(echo.output());
     std::string line;
     std::size_t i = 0;
     while (std::getline(lines, line)) {
       if (line.empty()) continue;
-      REQUIRE(i < expect[topic].size());
+      REQUIRE(i < want.size());
       std::string diff;
       CAPTURE(line);
-      CHECK(same_json(expect[topic][i], YAML::Load(line), topic, &diff));
+      CHECK(same_json(want[i], YAML::Load(line), topic, &diff));
       if (!diff.empty()) FAIL_CHECK(diff);
       ++i;
     }
-    CHECK(i == expect[topic].size());
-  }
+    CHECK(i == want.size());
+  };
+  for (const char* topic : {"/chatter", "/everything", "/empty"}) check_echo(file, topic, expect[topic]);
   // Another writer's omgidl schema (tests/npm/write_omgidl_bag.mjs): decoded from the IDL text.
   const std::string omg = std::string(dir_env) + "/omgidl.mcap";
-  YAML::Node expect_omg = YAML::LoadFile(std::string(dir_env) + "/omgidl.json");
-  dockline::testing::Child pose({dockline::testing::dockline_bin(), "bag", "echo", omg, "/pose", "--json"});
-  REQUIRE(pose.wait_exit(30) == 0);
-  {
-    std::istringstream lines(pose.output());
-    std::string line;
-    std::size_t i = 0;
-    while (std::getline(lines, line)) {
-      if (line.empty()) continue;
-      REQUIRE(i < expect_omg["/pose"].size());
-      std::string diff;
-      CAPTURE(line);
-      CHECK(same_json(expect_omg["/pose"][i], YAML::Load(line), "/pose", &diff));
-      if (!diff.empty()) FAIL_CHECK(diff);
-      ++i;
-    }
-    CHECK(i == expect_omg["/pose"].size());
-  }
+  check_echo(omg, "/pose", YAML::LoadFile(std::string(dir_env) + "/omgidl.json")["/pose"]);
   // YAML, and -n.
   dockline::testing::Child yaml({dockline::testing::dockline_bin(), "bag", "echo", file, "/chatter", "-n", "2"});
   REQUIRE(yaml.wait_exit(30) == 0);
