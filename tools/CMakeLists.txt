@@ -18,6 +18,7 @@ add_executable(dockline
   cli/plot_trajectory.cpp
   cli/cmd_plot.cpp
   cli/cmd_record.cpp
+  cli/topic_pub.cpp
   cli/eval_winch.cpp
 )
 target_include_directories(dockline PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)

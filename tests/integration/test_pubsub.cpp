@@ -221,3 +221,56 @@ TEST_CASE("topic list and info show our endpoints with types and QoS", "[pubsub]
   CHECK(none.wait_exit(15) == 2);
   CHECK(none.output().find("no writer of") != std::string::npos);
 }
+
+TEST_CASE("topic pub publishes a dockline sample from YAML with the field names echo prints, and refuses bad fields by name",
+          "[pubsub][cli]") {
+  std::string topic = "/" + unique("pub");
+  Executor exec("sub", Runtime::get().clock());
+  std::mutex m;
+  std::vector<MsgPtr<Blob>> got;
+  Subscription<Blob> sub(topic, {QosProfile::ReliableState, 10}, exec, [&](const MsgPtr<Blob>& b) {
+    std::lock_guard lk(m);
+    got.push_back(b);
+  });
+  exec.start_thread();
+  // The type comes from the graph (our reader); three samples at 20 Hz.
+  Child pub({dockline_bin(), "topic", "pub", topic,
+             "{header: {stamp_ns: 5, frame_id: cam}, seq: 18446744073709551615, data: [1, 2, 255]}", "-n", "3", "--rate", "20"});
+  REQUIRE(pub.wait_exit(30) == 0);
+  REQUIRE(wait_until([&] { std::lock_guard lk(m); return got.size() >= 3; }, 10));
+  exec.stop();
+  {
+    std::lock_guard lk(m);
+    REQUIRE(got.size() == 3);
+    for (auto& b : got) {
+      CHECK(b->header.stamp_ns == 5);
+      CHECK(std::string(b->header.frame_id) == "cam");
+      CHECK(b->seq == UINT64_MAX);
+      CHECK(b->send_time_ns == 0);  // not given: zero
+      REQUIRE(b->data._length == 3);
+      CHECK(b->data._buffer[2] == 255);
+    }
+  }
+  CHECK(pub.output().find("publishing #3: dockline_msgs/msg/Blob") != std::string::npos);
+  CHECK(pub.output().find("published 3") != std::string::npos);
+  // Mistakes name the field and what is wrong.
+  auto error_of = [&](std::vector<std::string> args) {
+    std::vector<std::string> argv{dockline_bin(), "topic", "pub"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    Child c(argv);
+    auto rc = c.wait_exit(30);
+    CHECK(rc == 2);
+    return c.output();
+  };
+  CHECK(error_of({topic, "{nope: 1}", "--once", "--type", "Blob"}).find(
+            "topic pub: field 'nope': no such field in Blob_ (fields: header, seq, send_time_ns, data)") != std::string::npos);
+  CHECK(error_of({topic, "{seq: -1}", "--once", "--type", "Blob"}).find(
+            "topic pub: field 'seq': '-1' is not an integer in [0, 18446744073709551615]") != std::string::npos);
+  CHECK(error_of({topic, "{header: {frame_id: [a]}}", "--once", "--type", "Blob"}).find(
+            "topic pub: field 'header.frame_id': expected a string") != std::string::npos);
+  CHECK(error_of({"/" + unique("mag"), "{covariance: [1, 2]}", "--once", "--type", "MagneticField_"}).find(
+            "topic pub: field 'covariance': expected a list of 9 elements") != std::string::npos);
+  CHECK(error_of({topic, "{seq: [", "--once", "--type", "Blob"}).find("topic pub: the message is not YAML") != std::string::npos);
+  CHECK(error_of({topic, "{}", "--once", "--type", "NoSuchType"}).find("'NoSuchType' is not a dockline type") != std::string::npos);
+  CHECK(error_of({"/" + unique("nobody"), "{}", "--once", "--wait", "0.5"}).find("give its type with --type") != std::string::npos);
+}

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
@@ -20,8 +21,10 @@
 #include "dockline/core/runtime.hpp"
 #include "dockline/introspection/discovered_topic.hpp"
 #include "dockline/introspection/dynamic_cdr.hpp"
+#include "dockline/recorder/raw_cdr.hpp"
 #include "dockline/reflect.hpp"
 #include "dockline/topics.hpp"
+#include "topic_pub.hpp"
 
 namespace dockline::cli {
 
@@ -89,7 +92,7 @@ int echo_discovered(const std::string& topic, const EndpointInfo& w, long count,
 }  // namespace
 
 int cmd_topic(Args a) {
-  if (a.rest().empty()) throw Error("usage: dockline topic list|info|echo|hz ...");
+  if (a.rest().empty()) throw Error("usage: dockline topic list|info|echo|hz|pub ...");
   std::string sub = a.rest()[0];
   a.rest().erase(a.rest().begin());
   init_runtime("topic " + sub);
@@ -183,6 +186,65 @@ int cmd_topic(Args a) {
     exec.stop();
     return 0;
   }
+  if (sub == "pub") {
+    const double rate = a.number("--rate", 1.0, 1e-3, 1e4);
+    const auto count = static_cast<long>(a.number("-n", 0, 0, 1e12));
+    const bool once = a.flag("--once");
+    const double wait = a.number("--wait", 2.0, 0, 3600);
+    auto type_name = a.option("--type");
+    auto qos_name = a.option("--qos");
+    a.no_more_options();
+    const char* usage =
+        "usage: dockline topic pub TOPIC 'YAML' [--type T] [--rate HZ] [-n N | --once] [--qos PROFILE] [--wait S]";
+    if (a.rest().size() != 2) throw Error(usage);
+    const std::string topic = ros_topic_name(a.rest()[0]);
+    // The type: given, or that of a reader or writer of the topic already on the graph.
+    const reflect::TypeInfo* type = nullptr;
+    if (type_name) {
+      type = reflect::find_type(*type_name);
+      if (!type) throw Error("topic pub: '" + *type_name + "' is not a dockline type (dockline_msgs: idl/dockline_msgs/*.idl)");
+    } else {
+      g.refresh(wait);
+      for (const auto& e : g.endpoints())
+        if (e.topic == to_dds_topic(topic)) type = reflect::find_type(e.type);
+      if (!type)
+        throw Error("topic pub: no reader or writer of " + topic + " of a dockline type seen within " +
+                    std::to_string(static_cast<int>(wait)) + " s; give its type with --type");
+    }
+    YAML::Node y;
+    try {
+      y = YAML::Load(a.rest()[1]);
+    } catch (const YAML::Exception& e) {
+      throw Error("topic pub: the message is not YAML: " + e.msg + " (line " + std::to_string(e.mark.line + 1) + ", column " +
+                  std::to_string(e.mark.column + 1) + ")");
+    }
+    auto sample = sample_from_yaml(*type, y);
+    const auto bytes = recorder::serialize_sample(type->desc, sample.get());
+    QosSpec q{QosProfile::ReliableState, 10};
+    if (qos_name && !parse_profile(*qos_name, &q.profile)) throw Error("topic pub: unknown QoS profile '" + *qos_name + "'");
+    recorder::RawWriter w(topic, type->desc, q);
+    // Like `ros2 topic pub --wait-matching-subscriptions`: a reader matched first, if one comes.
+    if (wait > 0 && !w.wait_for_readers(1, wait))
+      std::fprintf(stderr, "topic pub: no reader of %s after %.1f s; publishing anyway\n", topic.c_str(), wait);
+    catch_stop();
+    const long n = once ? 1 : count;
+    long sent = 0;
+    const std::string text = reflect::to_yaml(*type, sample.get());
+    auto next = std::chrono::steady_clock::now();
+    while (!g_stop && (n == 0 || sent < n)) {
+      if (!w.write(bytes)) throw Error("topic pub: DDS refused the sample on " + topic);
+      ++sent;
+      std::printf("publishing #%ld: %s\n%s", sent, type->ros_name, text.c_str());
+      std::fflush(stdout);
+      if (n != 0 && sent >= n) break;
+      next += std::chrono::nanoseconds(static_cast<int64_t>(1e9 / rate));
+      while (!g_stop && std::chrono::steady_clock::now() < next) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    // Reliable samples are delivered before the writer goes.
+    dds_wait_for_acks(w.writer(), DDS_SECS(2));
+    std::printf("published %ld\n", sent);
+    return 0;
+  }
   if (sub == "hz") {
     double window = a.number("--window", 0, 0, 3600);
     long count = static_cast<long>(a.number("-n", 0, 0, 1e9));
@@ -251,7 +313,7 @@ int cmd_topic(Args a) {
     if (taker.joinable()) taker.join();
     return 0;
   }
-  throw Error("unknown topic command '" + sub + "' (list, info, echo, hz)");
+  throw Error("unknown topic command '" + sub + "' (list, info, echo, hz, pub)");
 }
 
 int cmd_node(Args a) {
