@@ -431,6 +431,16 @@ bool normalize_cdr(const dds_topic_descriptor_t& desc, std::vector<char>& bytes,
   return ok && off <= size;
 }
 
+std::shared_ptr<void> make_sample(const TypeInfo& t) {
+  void* raw = std::calloc(1, t.size);
+  if (!raw) throw std::bad_alloc();
+  const dds_topic_descriptor_t* desc = t.desc;
+  return std::shared_ptr<void>(raw, [desc](void* p) {
+    dds_stream_free_sample(p, desc->m_ops);
+    std::free(p);
+  });
+}
+
 std::shared_ptr<void> deserialize(const TypeInfo& t, std::span<const uint8_t> data) {
   if (data.size() < 4) throw std::runtime_error("shorter than its 4-byte encapsulation header");
   // Encapsulation: 00 00 / 00 01 plain CDR (XCDR1) big / little endian, 00 06 / 00 07 CDR2.
@@ -445,16 +455,10 @@ std::shared_ptr<void> deserialize(const TypeInfo& t, std::span<const uint8_t> da
   const bool swap = little != (DDSRT_ENDIAN == DDSRT_LITTLE_ENDIAN);
   if (!normalize_cdr(*t.desc, bytes, swap, xcdr))
     throw std::runtime_error(std::string("malformed ") + (xcdr == 2 ? "CDR2" : "CDR") + " for " + t.dds_name);
-  const dds_topic_descriptor_t* desc = t.desc;
-  void* raw = std::calloc(1, t.size);
-  if (!raw) throw std::bad_alloc();
-  std::shared_ptr<void> sample(raw, [desc](void* p) {
-    dds_stream_free_sample(p, desc->m_ops);
-    std::free(p);
-  });
+  auto sample = make_sample(t);
   dds_istream_t is;
   dds_istream_init(&is, static_cast<uint32_t>(bytes.size()), bytes.data(), xcdr);
-  dds_stream_read(&is, static_cast<char*>(sample.get()), desc->m_ops);
+  dds_stream_read(&is, static_cast<char*>(sample.get()), t.desc->m_ops);
   dds_istream_fini(&is);
   return sample;
 }

@@ -10,7 +10,6 @@
 // a few fields set) into DIR and exits: tests/fuzz/corpus/reflect came from that.
 #include <dds/dds.h>
 #include <dds/ddsi/ddsi_cdrstream.h>
-#include <dds/ddsrt/endian.h>
 
 #include <cmath>
 #include <cstddef>
@@ -18,6 +17,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
+#include <span>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -35,24 +37,19 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const auto types = dockline::reflect::all_types();
   if (size < 5 || types.empty()) return 0;
   const TypeInfo& t = *types[data[0] % types.size()];
-  // The encapsulation header: CDR_LE / CDR_BE (XCDR1) or CDR2_LE / CDR2_BE, as a reader sees.
-  const uint8_t enc = data[2];
-  if (data[1] != 0 || (enc != 0 && enc != 1 && enc != 6 && enc != 7)) return 0;
-  const bool little = (enc & 1) != 0;
-  const uint32_t xcdr = enc >= 6 ? 2 : 1;
-  std::vector<char> payload(data + 5, data + size);  // normalised in place
-  const bool bswap = little != (DDSRT_ENDIAN == DDSRT_LITTLE_ENDIAN);
-  // Through dockline's guard: Cyclone 0.10.2's normaliser alone accepts some truncated
-  // XCDR2 samples and swaps bytes past their end (reflect.hpp, normalize_cdr).
-  if (!dockline::reflect::normalize_cdr(*t.desc, payload, bswap, xcdr)) return 0;  // refused, as a reader refuses it
-  std::vector<unsigned char> sample(t.size, 0);
-  dds_istream_t is;
-  dds_istream_init(&is, static_cast<uint32_t>(payload.size()), payload.data(), xcdr);
-  dds_stream_read(&is, reinterpret_cast<char*>(sample.data()), t.desc->m_ops);
-  dds_istream_fini(&is);
-  const std::string y = dockline::reflect::to_yaml(t, sample.data());
-  const std::string j = dockline::reflect::to_json(t, sample.data());
+  // The rest is what a reader sees: the encapsulation header (CDR or CDR2, either byte
+  // order, the padding count), then the sample, decoded as `bag echo` and `plot` decode:
+  // reflect::deserialize, Cyclone's normaliser behind dockline's guard (reflect.hpp,
+  // normalize_cdr: alone, Cyclone 0.10.2 accepts some truncated XCDR2 samples and swaps
+  // bytes past their end).
+  std::shared_ptr<void> sample;
+  try {
+    sample = dockline::reflect::deserialize(t, std::span<const uint8_t>(data + 1, size - 1));
+  } catch (const std::runtime_error&) {
+    return 0;  // refused, as a reader refuses it
+  }
+  const std::string y = dockline::reflect::to_yaml(t, sample.get());
+  const std::string j = dockline::reflect::to_json(t, sample.get());
   if (y.empty() || j.empty() || j.front() != '{') std::abort();  // every sample prints as something
-  dds_stream_free_sample(sample.data(), t.desc->m_ops);
   return 0;
 }

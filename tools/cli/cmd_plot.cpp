@@ -1,12 +1,9 @@
 // plot: figures from MCAP recordings (paper Fig. 16b, 17, 19b, 22, 24, 25), as PNG.
 // The recording holds the CDR bytes as DDS delivered them; they are turned back into
 // dockline's C structs with Cyclone's own stream reader on the type's ops, after the
-// same validation Cyclone applies to received samples (dds_stream_normalize_data), so a
-// corrupt message is an error, never a crash.
-#include <dds/ddsi/ddsi_cdrstream.h>
-
+// same validation Cyclone applies to received samples (reflect::deserialize), so a corrupt
+// message is an error, never a crash.
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -34,8 +31,6 @@ namespace {
 namespace mcap = recorder::mcap;
 using namespace topics::m;
 using SonarDetection = dockline_msgs_msg_dds__SonarDetection_;
-
-constexpr uint32_t kXcdr1 = 1;  // dockline's types are @final: XCDR1, as Cyclone writes them
 
 // An opened recording and the names of what it holds, for error messages.
 struct Recording {
@@ -87,31 +82,22 @@ struct Recording {
   }
 };
 
-// One recorded message turned back into its C struct (freed with the shared_ptr).
+// One recorded message turned back into its C struct (freed with the shared_ptr), through
+// reflect::deserialize: the validation Cyclone applies to received samples, and its guard.
 template <Message T>
 std::shared_ptr<T> decode(const mcap::MessageView& m, const std::string& file) {
-  const dds_topic_descriptor_t* desc = MsgTraits<T>::descriptor();
   auto bad = [&](const std::string& why) {
     return Error(m.channel->topic + " message " + std::to_string(m.sequence) + " in " + file + ": " + why);
   };
-  if (m.data.size() < 4) throw bad("shorter than its encapsulation header");
-  // Encapsulation: 00 00 CDR big-endian, 00 01 CDR little-endian; byte 3 holds the padding.
-  if (m.data[0] != 0 || m.data[1] > 1) throw bad("not plain (XCDR1) CDR");
-  const bool little = m.data[1] == 1;
-  const std::size_t pad = m.data[3] & 3u;
-  if (m.data.size() < 4 + pad) throw bad("padding longer than the payload");
-  const auto size = static_cast<uint32_t>(m.data.size() - 4 - pad);
-  // A copy: normalising swaps bytes in place, and the reader wants aligned data.
-  std::vector<char> buf(m.data.begin() + 4, m.data.begin() + 4 + size);
-  const bool swap = little != (std::endian::native == std::endian::little);
-  if (!reflect::normalize_cdr(*desc, buf, swap, kXcdr1))
-    throw bad("malformed CDR for " + std::string(desc->m_typename));
-  auto msg = make_msg<T>();
-  dds_istream_t is;
-  dds_istream_init(&is, size, buf.data(), kXcdr1);
-  dds_stream_read(&is, reinterpret_cast<char*>(msg.get()), desc->m_ops);
-  dds_istream_fini(&is);
-  return msg;
+  // Encapsulation 00 00 / 00 01: plain CDR, as Cyclone writes dockline's @final types.
+  if (m.data.size() >= 2 && (m.data[0] != 0 || m.data[1] > 1)) throw bad("not plain (XCDR1) CDR");
+  static const reflect::TypeInfo* const type = reflect::find_type(MsgTraits<T>::descriptor()->m_typename);
+  if (!type) throw bad(std::string(MsgTraits<T>::descriptor()->m_typename) + " has no reflection table");
+  try {
+    return std::static_pointer_cast<T>(reflect::deserialize(*type, m.data));
+  } catch (const std::runtime_error& e) {
+    throw bad(e.what());
+  }
 }
 
 // All messages of a topic, decoded, with their log times; optionally in a window.

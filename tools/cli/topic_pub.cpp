@@ -1,7 +1,7 @@
 // YAML to a sample of a dockline type (see topic_pub.hpp).
 #include "topic_pub.hpp"
 
-#include <dds/ddsi/ddsi_cdrstream.h>
+#include <dds/dds.h>
 
 #include <cerrno>
 #include <cmath>
@@ -183,15 +183,9 @@ class Filler {
 }  // namespace
 
 std::shared_ptr<void> sample_from_yaml(const reflect::TypeInfo& t, const YAML::Node& yaml) {
-  void* raw = std::calloc(1, t.size);
-  if (!raw) throw std::bad_alloc();
-  const dds_topic_descriptor_t* desc = t.desc;
   // Freed as Cyclone frees a sample it read: what was set so far, when a field fails too.
-  std::shared_ptr<void> sample(raw, [desc](void* p) {
-    dds_stream_free_sample(p, desc->m_ops);
-    std::free(p);
-  });
-  Filler{}.fill_struct(t, static_cast<unsigned char*>(raw), yaml, "");
+  auto sample = reflect::make_sample(t);
+  Filler{}.fill_struct(t, static_cast<unsigned char*>(sample.get()), yaml, "");
   return sample;
 }
 

@@ -76,6 +76,10 @@ std::string to_yaml(const TypeInfo& t, const void* sample, std::size_t max_seq =
 // in length (its content may be partly swapped).
 bool normalize_cdr(const dds_topic_descriptor_t& desc, std::vector<char>& bytes, bool bswap, uint32_t xcdr_version);
 
+// A zeroed sample of `t` (the C struct), freed with its sequences and strings, as Cyclone
+// frees a sample it read, when the last pointer goes.
+std::shared_ptr<void> make_sample(const TypeInfo& t);
+
 // One serialized sample as recorded or received (its 4-byte encapsulation header first:
 // CDR or CDR2, either byte order) turned into the C struct of `t`, validated through
 // normalize_cdr. The sample is freed (with its sequences and strings) with the pointer.
