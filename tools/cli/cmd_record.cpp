@@ -117,10 +117,22 @@ namespace {
 // How one channel's messages are printed by `bag echo`: from the channel's schema.
 using Printer = std::function<std::string(std::span<const uint8_t>, bool json, bool full)>;
 
-struct Ros2Decoder {
-  introspection::TypeSet types;
-  introspection::Ros2Msg msg;
-};
+// A printer through the run-time types of a schema text: `parse` builds them into the set.
+template <class Parse>
+Printer dynamic_printer(const std::string& where, Parse parse) {
+  auto types = std::make_shared<introspection::TypeSet>();
+  const introspection::DynType* root = nullptr;
+  try {
+    root = parse(*types);
+  } catch (const introspection::TypeError& e) {
+    throw Error(where + ": " + e.what());
+  }
+  if (auto why = introspection::unsupported_part(*root)) throw Error(where + ": " + *why);
+  return [types, root](std::span<const uint8_t> d, bool json, bool full) {
+    auto v = introspection::decode(*root, d);
+    return json ? introspection::to_json(v) + "\n" : introspection::to_yaml(v, full ? 0 : 16);
+  };
+}
 
 Printer printer_for(const mcap::Bag& r, const mcap::Channel& c) {
   const mcap::Schema* s = r.schema_of(c);
@@ -130,36 +142,13 @@ Printer printer_for(const mcap::Bag& r, const mcap::Channel& c) {
   if (c.message_encoding != "cdr")
     throw Error(where + ": message encoding '" + c.message_encoding + "' cannot be decoded (cdr and json can)");
   if (!s) throw Error(where + ": a cdr channel without a schema cannot be decoded");
-  if (s->encoding == "ros2msg") {
-    auto dec = std::make_shared<Ros2Decoder>();
-    try {
-      dec->msg = introspection::parse_ros2msg(dec->types, s->name, s->data);
-    } catch (const introspection::TypeError& e) {
-      throw Error(where + ": " + e.what());
-    }
-    if (auto why = introspection::unsupported_part(*dec->msg.root)) throw Error(where + ": " + *why);
-    return [dec](std::span<const uint8_t> d, bool json, bool full) {
-      auto v = introspection::decode(*dec->msg.root, d);
-      return json ? introspection::to_json(v) + "\n" : introspection::to_yaml(v, full ? 0 : 16);
-    };
-  }
+  if (s->encoding == "ros2msg")
+    return dynamic_printer(where, [&](introspection::TypeSet& ts) { return introspection::parse_ros2msg(ts, s->name, s->data).root; });
   if (s->encoding == "omgidl") {
     auto it = c.metadata.find("dds_type");
     const reflect::TypeInfo* t = reflect::find_type(it != c.metadata.end() ? it->second : s->name);
-    if (!t) {  // another writer's type: from the IDL text
-      auto types = std::make_shared<introspection::TypeSet>();
-      const introspection::DynType* root = nullptr;
-      try {
-        root = introspection::parse_omgidl(*types, s->name, s->data);
-      } catch (const introspection::TypeError& e) {
-        throw Error(where + ": " + e.what());
-      }
-      if (auto why = introspection::unsupported_part(*root)) throw Error(where + ": " + *why);
-      return [types, root](std::span<const uint8_t> d, bool json, bool full) {
-        auto v = introspection::decode(*root, d);
-        return json ? introspection::to_json(v) + "\n" : introspection::to_yaml(v, full ? 0 : 16);
-      };
-    }
+    if (!t)  // another writer's type: from the IDL text
+      return dynamic_printer(where, [&](introspection::TypeSet& ts) { return introspection::parse_omgidl(ts, s->name, s->data); });
     return [t](std::span<const uint8_t> d, bool json, bool full) {
       auto sample = reflect::deserialize(*t, d);
       return json ? reflect::to_json(*t, sample.get()) + "\n" : reflect::to_yaml(*t, sample.get(), full ? 0 : 16);

@@ -130,29 +130,25 @@ class Parser {
     while (accept("@")) {
       std::string name = ident();
       while (accept("::")) name = ident();  // @a::b -> b
+      // @id(N) and @value(N) take a constant expression, evaluated where it stands; other
+      // annotations' arguments are kept as tokens.
       std::vector<Token> args;
+      std::optional<std::int64_t> number;
       if (accept("(")) {
-        int depth = 1;
-        while (depth > 0) {
-          if (peek().kind == Token::End) fail("unterminated annotation @" + name);
-          if (peek().text == "(") ++depth;
-          if (peek().text == ")" && --depth == 0) break;
-          args.push_back(next());
+        if (name == "id" || name == "value") {
+          number = expr(scope);
+        } else {
+          int depth = 1;
+          while (true) {
+            if (peek().kind == Token::End) fail("unterminated annotation @" + name);
+            if (peek().text == "(") ++depth;
+            if (peek().text == ")" && --depth == 0) break;
+            args.push_back(next());
+          }
         }
         expect(")");
       }
-      auto arg_value = [&] {
-        std::size_t saved = pos_;
-        std::vector<Token> keep(toks_.begin(), toks_.end());
-        // Evaluate the argument tokens as an expression.
-        toks_ = args;
-        toks_.push_back(Token{Token::End, "", peek().line});
-        pos_ = 0;
-        std::int64_t v = expr(scope);
-        toks_ = std::move(keep);
-        pos_ = saved;
-        return v;
-      };
+      if ((name == "id" || name == "value") && !number) fail("@" + name + " needs a value: @" + name + "(N)");
       if (name == "final") a.ext = Extensibility::Final;
       else if (name == "appendable") a.ext = Extensibility::Appendable;
       else if (name == "mutable") a.ext = Extensibility::Mutable;
@@ -164,8 +160,8 @@ class Parser {
         else fail("@extensibility(" + v + "): expected FINAL, APPENDABLE or MUTABLE");
       } else if (name == "key") a.key = args.empty() || args[0].text != "FALSE";
       else if (name == "optional") a.optional = args.empty() || args[0].text != "FALSE";
-      else if (name == "id") a.id = arg_value();
-      else if (name == "value") a.value = arg_value();
+      else if (name == "id") a.id = number;
+      else if (name == "value") a.value = number;
       // Others (@topic, @default, @unit, @verbatim, @nested ...) do not change the wire.
     }
     return a;

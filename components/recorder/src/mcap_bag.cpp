@@ -61,6 +61,17 @@ std::vector<std::string> split_files(const fs::path& dir) {
   return out;
 }
 
+// The id a file gave a schema or channel, kept when still free (dockline's split files
+// share theirs), else the next free one after the highest. Ids start at `lowest`: 1 for
+// schemas (a schema id of 0 means none), 0 for channels. Throws when they run out.
+template <class Map>
+uint16_t free_id(const Map& m, uint16_t wanted, unsigned lowest, const std::string& what) {
+  if (wanted >= lowest && !m.count(wanted)) return wanted;
+  const unsigned next = m.empty() ? lowest : m.rbegin()->first + 1u;
+  if (next > 0xffff) throw Error("bag: more than 65535 " + what + " in its files");
+  return static_cast<uint16_t>(next);
+}
+
 }  // namespace
 
 struct Bag::Impl {
@@ -76,6 +87,7 @@ struct Bag::Impl {
   std::vector<MetadataInfo> metadata;
   bool all_summaries = true;
   bool overlap = false;  // files whose message times overlap: merged in memory
+  std::vector<std::size_t> order;  // files in order of their first message (ties: listed order)
 };
 
 Bag::Bag(const std::string& path) : p_(std::make_unique<Impl>()) {
@@ -97,7 +109,7 @@ Bag::Bag(const std::string& path) : p_(std::make_unique<Impl>()) {
       auto key = std::make_tuple(s.name, s.encoding, s.data);
       auto it = schema_ids.find(key);
       if (it == schema_ids.end()) {
-        uint16_t mine = p.schemas.count(id) || id == 0 ? static_cast<uint16_t>(p.schemas.empty() ? 1 : p.schemas.rbegin()->first + 1) : id;
+        uint16_t mine = free_id(p.schemas, id, 1, "schemas");
         Schema copy = s;
         copy.id = mine;
         p.schemas[mine] = copy;
@@ -111,7 +123,7 @@ Bag::Bag(const std::string& path) : p_(std::make_unique<Impl>()) {
       auto key = std::make_tuple(c.topic, c.message_encoding, sid);
       auto it = channel_ids.find(key);
       if (it == channel_ids.end()) {
-        uint16_t mine = p.channels.count(id) ? static_cast<uint16_t>(p.channels.rbegin()->first + 1) : id;
+        uint16_t mine = free_id(p.channels, id, 0, "channels");
         Channel copy = c;
         copy.id = mine;
         copy.schema_id = sid;
@@ -144,6 +156,11 @@ Bag::Bag(const std::string& path) : p_(std::make_unique<Impl>()) {
   }
   p.stats.schema_count = static_cast<uint16_t>(p.schemas.size());
   p.stats.channel_count = static_cast<uint32_t>(p.channels.size());
+  p.order.resize(p.readers.size());
+  for (std::size_t i = 0; i < p.order.size(); ++i) p.order[i] = i;
+  std::stable_sort(p.order.begin(), p.order.end(), [&](std::size_t a, std::size_t b) {
+    return p.readers[a]->statistics().message_start_time < p.readers[b]->statistics().message_start_time;
+  });
 }
 
 Bag::~Bag() = default;
@@ -173,12 +190,7 @@ const std::vector<MetadataInfo>& Bag::metadata() const { return p_->metadata; }
 
 void Bag::for_each(const ReadOptions& o, const std::function<bool(const MessageView&)>& fn) const {
   auto& p = *p_;
-  // Files in order of their first message (ties: listed order).
-  std::vector<std::size_t> order(p.readers.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return p.readers[a]->statistics().message_start_time < p.readers[b]->statistics().message_start_time;
-  });
+  const auto& order = p.order;
   if (!p.overlap) {
     for (std::size_t f : order) {
       bool go = true;

@@ -14,6 +14,7 @@
 #include <optional>
 #include <queue>
 #include <set>
+#include <span>
 
 #include "mcap_format.hpp"
 
@@ -251,7 +252,8 @@ struct Reader::Impl {
     return RecordRef{op, off, off + kRecordPrefix, body_len};
   }
 
-  AttachmentInfo parse_attachment(const RecordRef& r) const {
+  // An Attachment record's fields; `data` and `crc_ok` for the bytes, when asked for.
+  AttachmentInfo parse_attachment(const RecordRef& r, std::span<const uint8_t>* data = nullptr, bool* crc_ok = nullptr) const {
     Cursor b(path, map.data(), r.body, r.body + r.body_len);
     AttachmentInfo a;
     a.log_time = b.u64("attachment log time");
@@ -259,10 +261,13 @@ struct Reader::Impl {
     a.name = b.str("attachment name");
     a.media_type = b.str("attachment media type");
     a.data_size = b.u64("attachment data size");
-    b.take(a.data_size, "attachment data");
-    b.u32("attachment crc");
+    const uint8_t* bytes = b.take(a.data_size, "attachment data");
+    const uint64_t crc_to = b.pos();  // the CRC covers every field before it
+    const uint32_t crc = b.u32("attachment crc");
     a.offset = r.start;
     a.length = kRecordPrefix + r.body_len;
+    if (data) *data = {bytes, a.data_size};
+    if (crc_ok) *crc_ok = crc == 0 || crc32(0, map.data() + r.body, crc_to - r.body) == crc;
     return a;
   }
 
@@ -314,20 +319,12 @@ struct Reader::Impl {
       } else if (r.op == kChunk) {
         auto h = parse_chunk(b);
         chunk_headers.emplace_back(r.start, h);
-        if (!indexed_chunks.count(r.start)) {
+        if (indexed_chunks.insert(r.start).second)
           chunks.push_back({h.start, h.end, r.start, kRecordPrefix + r.body_len, h.compression, h.records_len, h.uncompressed_size});
-          indexed_chunks.insert(r.start);
-        }
       } else if (r.op == kAttachment) {
-        if (!indexed_attachments.count(r.start)) {
-          attachments.push_back(parse_attachment(r));
-          indexed_attachments.insert(r.start);
-        }
+        if (indexed_attachments.insert(r.start).second) attachments.push_back(parse_attachment(r));
       } else if (r.op == kMetadata) {
-        if (!indexed_metadata.count(r.start)) {
-          metadata.push_back(parse_metadata(r));
-          indexed_metadata.insert(r.start);
-        }
+        if (indexed_metadata.insert(r.start).second) metadata.push_back(parse_metadata(r));
       } else if (r.op == kDataEnd || r.op == kFooter) {
         break;  // a summary (or the footer) follows
       }
@@ -486,24 +483,13 @@ const std::vector<MetadataInfo>& Reader::metadata() const { return p_->metadata;
 
 std::span<const uint8_t> Reader::attachment_data(const AttachmentInfo& a) const {
   auto& p = *p_;
-  if (a.offset + a.length > p.map.size() || a.length < kRecordPrefix)
-    throw FormatError(p.path, a.offset, "attachment outside the file");
-  Cursor c(p.path, p.map.data(), a.offset, a.offset + a.length);
-  auto r = next_record(c);
-  if (r.op != kAttachment) throw FormatError(p.path, a.offset, "not an Attachment record");
-  Cursor b(p.path, p.map.data(), r.body, r.body + r.body_len);
-  uint64_t crc_from = b.pos();
-  b.u64("attachment log time");
-  b.u64("attachment create time");
-  b.str("attachment name");
-  b.str("attachment media type");
-  uint64_t size = b.u64("attachment data size");
-  const uint8_t* data = b.take(size, "attachment data");
-  uint64_t crc_to = b.pos();
-  uint32_t crc = b.u32("attachment crc");
-  if (crc != 0 && crc32(0, p.map.data() + crc_from, crc_to - crc_from) != crc)
-    throw FormatError(p.path, a.offset, "attachment '" + a.name + "': CRC mismatch (corrupt data)");
-  return {data, size};
+  auto r = p.record_at(a.offset, a.length, kAttachment);
+  if (!r) throw FormatError(p.path, a.offset, "attachment '" + a.name + "': no Attachment record there");
+  std::span<const uint8_t> data;
+  bool crc_ok = false;
+  p.parse_attachment(*r, &data, &crc_ok);
+  if (!crc_ok) throw FormatError(p.path, a.offset, "attachment '" + a.name + "': CRC mismatch (corrupt data)");
+  return data;
 }
 
 const Channel* Reader::channel(std::string_view topic) const {
