@@ -99,6 +99,19 @@ set(_domain ${_npm_domain})
 add_test(NAME int_record_npm
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/npm/run_check.sh $<TARGET_FILE:int_record> ${CMAKE_CURRENT_BINARY_DIR}/npm-check)
 set_tests_properties(int_record_npm PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT "ROS_DOMAIN_ID=${_npm_domain}")
+# --- Foxglove ---
+dockline_test(unit_foxglove unit/test_foxglove.cpp)
+target_link_libraries(unit_foxglove PRIVATE dockline_foxglove dockline_introspection dockline_recorder)
+dockline_test(int_foxglove integration/test_foxglove.cpp)
+target_link_libraries(int_foxglove PRIVATE dockline_foxglove dockline_introspection dockline_recorder)
+# A SIL through the bridge to Foxglove's own WebSocket client, and its --foxglove
+# recording through Foxglove's libraries; SKIP without tests/npm/node_modules.
+math(EXPR _fox_domain "${_domain} + 1")
+set(_domain ${_fox_domain})
+add_test(NAME int_foxglove_npm
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/npm/run_foxglove.sh $<TARGET_FILE:int_foxglove> ${CMAKE_CURRENT_BINARY_DIR}/npm-foxglove)
+set_tests_properties(int_foxglove_npm PROPERTIES SKIP_RETURN_CODE 77 RESOURCE_LOCK gige_camera TIMEOUT 600
+  ENVIRONMENT "ROS_DOMAIN_ID=${_fox_domain}")
 # --- introspection ---
 add_subdirectory(foreign)
 dockline_test(unit_dynamic_cdr unit/test_dynamic_cdr.cpp)

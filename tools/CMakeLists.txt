@@ -26,6 +26,6 @@ target_compile_definitions(dockline PRIVATE DOCKLINE_SOURCE_DIR="${CMAKE_SOURCE_
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 target_include_directories(dockline SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(dockline PRIVATE dockline_bringup dockline_core dockline_sim dockline_sonar_detector
-  dockline_camera_detector dockline_fusion dockline_winch_controller dockline_recorder dockline_introspection
+  dockline_camera_detector dockline_fusion dockline_winch_controller dockline_recorder dockline_foxglove_bridge dockline_introspection
   dockline_guidance dockline_em_locator ${OpenCV_LIBS})
 add_dependencies(dockline dockline_plugins)

@@ -12,6 +12,6 @@ target_link_libraries(dockline_mcap PUBLIC dockline_base
   PRIVATE PkgConfig::DOCKLINE_ZSTD PkgConfig::DOCKLINE_LZ4 ZLIB::ZLIB)
 # The DDS side: raw-CDR plumbing and the recording session.
 add_library(dockline_recorder STATIC src/raw_cdr.cpp src/recorder.cpp)
-target_link_libraries(dockline_recorder PUBLIC dockline_mcap dockline_core)
+target_link_libraries(dockline_recorder PUBLIC dockline_mcap dockline_core dockline_foxglove)
 
 dockline_add_component(recorder SOURCES src/recorder_component.cpp LIBS dockline_recorder)

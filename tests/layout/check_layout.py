@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """The floors of ARCHITECTURE §9, checked on the source tree (ctest: layout).
 
-1. Only core, the recorder's raw-CDR/recording part, the introspection code and the
-   `*_component.cpp` / `*_component.hpp` glue may include DDS headers (<dds/...>),
+1. Only core, the recorder's raw-CDR/recording part, the Foxglove conversion and bridge,
+   the introspection code and the `*_component.cpp` / `*_component.hpp` glue may include
+   DDS headers (<dds/...>),
    dockline/topics.hpp, dockline/msgs.hpp, dockline/reflect.hpp or generated message
    headers (dockline_msgs/...), or core's headers (which pull in DDS).
 2. components/base includes nothing of core, DDS, messages, the simulator or any
@@ -25,7 +26,9 @@ component_header = re.compile(r'^dockline/(?!base/)')
 # Files allowed to see DDS, relative to components/.
 dds_allowed_dirs = ("core/", "introspection/")
 dds_allowed_files = {"recorder/src/raw_cdr.cpp", "recorder/include/dockline/recorder/raw_cdr.hpp",
-                     "recorder/src/recorder.cpp", "recorder/include/dockline/recorder/recorder.hpp"}
+                     "recorder/src/recorder.cpp", "recorder/include/dockline/recorder/recorder.hpp",
+                     "foxglove/src/convert.cpp", "foxglove/include/dockline/foxglove/convert.hpp",
+                     "foxglove/src/bridge.cpp", "foxglove/include/dockline/foxglove/bridge.hpp"}
 
 errors = []
 for f in sorted(comp.rglob("*")):
@@ -44,7 +47,7 @@ for f in sorted(comp.rglob("*")):
                 errors.append(f"{where}: the ground floor (base) includes {inc}")
             continue
         if dds_like.match(inc) and not (glue or rel.startswith(dds_allowed_dirs) or rel in dds_allowed_files):
-            errors.append(f"{where}: {inc} outside core, the recorder's DDS part, introspection and *_component glue")
+            errors.append(f"{where}: {inc} outside core, the recorder's and Foxglove's DDS parts, introspection and *_component glue")
         if sim_header.match(inc) and not rel.startswith("sim/"):
             errors.append(f"{where}: a vehicle or dock component includes the simulator header {inc}")
 

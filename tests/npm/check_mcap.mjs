@@ -2,13 +2,10 @@
 // its embedded omgidl schema and compares topics, schemas, counts and field values with
 // an expectation file: {"topics": {TOPIC: {"schema", "count", "fields": [{index, path, value}]}}}.
 // Usage: node check_mcap.mjs FILE.mcap EXPECT.json   (exit 0: all match)
-import { open } from "node:fs/promises";
 import { readFileSync } from "node:fs";
-import { McapIndexedReader } from "@mcap/core";
 import omgidlParser from "@foxglove/omgidl-parser";
 import omgidlSerialization from "@foxglove/omgidl-serialization";
-import zstd from "@foxglove/wasm-zstd";
-import lz4 from "@foxglove/wasm-lz4";
+import { openMcap } from "./open_mcap.mjs";
 
 // CommonJS packages: named imports are not available from ESM.
 const { parseIDL } = omgidlParser;
@@ -16,26 +13,7 @@ const { MessageReader } = omgidlSerialization;
 
 const [file, expectFile] = process.argv.slice(2);
 const expect = JSON.parse(readFileSync(expectFile, "utf8"));
-await zstd.isLoaded;
-await lz4.isLoaded;
-
-const fh = await open(file, "r");
-const readable = {
-  size: async () => BigInt((await fh.stat()).size),
-  read: async (offset, size) => {
-    const buf = new Uint8Array(Number(size));
-    const { bytesRead } = await fh.read(buf, 0, Number(size), Number(offset));
-    if (bytesRead !== Number(size)) throw new Error(`short read at ${offset}`);
-    return buf;
-  },
-};
-const reader = await McapIndexedReader.Initialize({
-  readable,
-  decompressHandlers: {
-    zstd: (data, size) => zstd.decompress(data, Number(size)),
-    lz4: (data, size) => lz4(data, Number(size)),
-  },
-});
+const reader = await openMcap(file);
 
 const failures = [];
 const decoders = new Map();

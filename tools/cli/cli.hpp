@@ -55,6 +55,7 @@ int cmd_guidance(Args a);  // cmd_mission.cpp: guidance graph
 int cmd_record(Args a);    // cmd_record.cpp: record
 int cmd_bag(Args a);       // cmd_record.cpp: bag info|recover
 int cmd_play(Args a);      // cmd_record.cpp: play
+int cmd_foxglove_bridge(Args a);  // cmd_record.cpp: foxglove-bridge
 int cmd_plot(Args a);      // cmd_plot.cpp: plot trajectory|sonar|camera|heave
 
 // Sub-commands implemented in their own files.

@@ -1,5 +1,6 @@
 // record, bag info/recover, play and bench record: MCAP recordings of DDS topics
-// (CDR payloads as received, omgidl schemas), built on dockline/recorder.
+// (CDR payloads as received, omgidl schemas), built on dockline/recorder; and
+// foxglove-bridge, the same topics live over Foxglove's WebSocket protocol.
 #include <signal.h>
 #include <unistd.h>
 
@@ -23,6 +24,7 @@
 #include "dockline/core/names.hpp"
 #include "dockline/core/pubsub.hpp"
 #include "dockline/core/runtime.hpp"
+#include "dockline/foxglove/bridge.hpp"
 #include "dockline/introspection/dynamic_cdr.hpp"
 #include "dockline/introspection/omgidl.hpp"
 #include "dockline/introspection/ros2msg.hpp"
@@ -70,8 +72,9 @@ int cmd_record(Args a) {
   double duration = a.number("--duration", 0, 0, 1e7);
   double split_mb = a.number("--split-size", 0, 0, 1e7);
   std::string comp = a.option("--compression").value_or("zstd");
+  bool foxglove = a.flag("--foxglove");
   a.no_more_options();
-  if (!out) throw Error("usage: dockline record -o FILE.mcap [TOPIC ... | --all] [--duration S] [--split-size MB] [--compression zstd|lz4|none]");
+  if (!out) throw Error("usage: dockline record -o FILE.mcap [TOPIC ... | --all] [--duration S] [--split-size MB] [--compression zstd|lz4|none] [--foxglove]");
   if (all == !a.rest().empty()) throw Error("record: name topics or give --all (not both)");
   recorder::RecordOptions o;
   o.path = *out;
@@ -79,6 +82,7 @@ int cmd_record(Args a) {
   o.compression = mcap::parse_compression(comp);
   o.split_bytes = static_cast<uint64_t>(split_mb * 1e6);
   o.include_local = false;  // this process publishes nothing worth recording
+  o.foxglove = foxglove;
   init_runtime("record");
   catch_stop();
   Executor exec("record", Runtime::get().clock());
@@ -97,8 +101,11 @@ int cmd_record(Args a) {
   rec.close();
   uint64_t total = 0, lost = 0;
   for (auto& s : rec.stats()) {
-    std::printf("  %s  [%s]  messages=%llu bytes=%llu lost=%llu\n", s.topic.c_str(), s.type.c_str(),
+    std::printf("  %s  [%s]  messages=%llu bytes=%llu lost=%llu", s.topic.c_str(), s.type.c_str(),
                 (unsigned long long)s.messages, (unsigned long long)s.bytes, (unsigned long long)s.lost);
+    if (s.foxglove || s.foxglove_failed)
+      std::printf(" foxglove=%llu foxglove_failed=%llu", (unsigned long long)s.foxglove, (unsigned long long)s.foxglove_failed);
+    std::printf("\n");
     total += s.messages;
     lost += s.lost;
   }
@@ -107,6 +114,38 @@ int cmd_record(Args a) {
   for (auto& f : files) names += (names.empty() ? "" : ", ") + f;
   std::printf("recorded messages=%llu topics=%zu lost=%llu files=%s\n", (unsigned long long)total, rec.stats().size(),
               (unsigned long long)lost, names.c_str());
+  return 0;
+}
+
+// ---- foxglove-bridge -----------------------------------------------------------
+
+int cmd_foxglove_bridge(Args a) {
+  foxglove::BridgeOptions o;
+  o.ws.address = a.option("--address").value_or("127.0.0.1");
+  o.ws.port = static_cast<int>(a.number("--port", 8765, 0, 65535));
+  o.ws.client_queue_bytes = static_cast<std::size_t>(a.number("--client-queue", 64, 1, 4096) * 1e6);
+  o.foxglove_channels = !a.flag("--no-foxglove-channels");
+  a.no_more_options();
+  for (auto& t : a.rest()) o.topics.push_back(ros_topic_name(t));
+  init_runtime("foxglove-bridge");
+  catch_stop();
+  Executor exec("foxglove-bridge", Runtime::get().clock());
+  foxglove::Bridge bridge(
+      o, exec, [](const std::string& w) { std::fprintf(stderr, "warning: %s\n", w.c_str()); },
+      [](const std::string& i) {
+        std::printf("%s\n", i.c_str());
+        std::fflush(stdout);
+      });
+  exec.start_thread();
+  std::printf("foxglove bridge on ws://%s:%d (%s); Ctrl-C to stop\n", o.ws.address.c_str(), bridge.port(),
+              foxglove::kSubprotocol);
+  std::fflush(stdout);
+  while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  exec.stop();
+  auto st = bridge.stats();
+  std::printf("foxglove-bridge channels=%llu clients=%llu sent=%llu dropped=%llu converted=%llu convert_failed=%llu\n",
+              (unsigned long long)st.channels, (unsigned long long)st.clients, (unsigned long long)st.sent,
+              (unsigned long long)st.dropped, (unsigned long long)st.converted, (unsigned long long)st.convert_failed);
   return 0;
 }
 

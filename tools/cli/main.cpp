@@ -27,6 +27,8 @@ introspection (reads the DDS graph directly, no daemon)
   topic info TOPIC                   writers and readers of one topic
   topic echo TOPIC [-n N] [--json] [--discovered]
                                      print samples of any type (others' types from DDS type discovery)
+  topic pub TOPIC 'YAML' [--type T] [--rate HZ] [-n N | --once] [--qos P] [--wait S]
+                                     publish a sample given as YAML (field names as topic echo prints)
   topic hz TOPIC [--window S] [-n N] rate, jitter and sizes of a topic
   node list [-v]                     components from their heartbeats
   param list NODE                    parameters of a component
@@ -51,13 +53,18 @@ mission (SIL)
   guidance graph -o FILE.png|.dot    the docking state machine (active state highlighted when running)
 
 recording
-  record -o FILE.mcap [TOPIC ... | --all] [--duration S] [--split-size MB] [--compression zstd|lz4|none]
-                                     record topics to MCAP (CDR payloads, omgidl schemas)
-  bag info FILE                      topics, types, counts, rates, duration, size
+  record -o FILE.mcap [TOPIC ... | --all] [--duration S] [--split-size MB] [--compression zstd|lz4|none] [--foxglove]
+                                     record topics to MCAP (CDR payloads, omgidl schemas; --foxglove:
+                                     also images, sonar fans and poses in Foxglove's schemas on /foxglove/...)
+  bag info BAG                       topics, types, counts, rates, duration, size, attachments, metadata
+  bag echo BAG TOPIC [-n N] [--json] [--full]
+                                     print a recording's messages (dockline, ros2msg and omgidl schemas)
   bag recover FILE [-o OUT]          make a cut-off recording readable up to its last complete chunk
-  play FILE [--rate R] [--loop] [--topics T ...] [--start S] [--duration S] [--wait-for-readers S] [--no-progress]
+  play BAG [--rate R] [--loop] [--topics T ...] [--start S] [--duration S] [--wait-for-readers S] [--no-progress]
                                      republish a recording with its QoS and its clock
   plot trajectory|sonar|camera|heave FILE.mcap [--at S] -o OUT.png
+  foxglove-bridge [TOPIC ...] [--address A] [--port P] [--client-queue MB] [--no-foxglove-channels]
+                                     serve topics live to Foxglove (WebSocket, foxglove.websocket.v1)
 
 evaluation (last line: key=value pairs)
   eval perception [--scenario F] [--seed N] [--start M] [--speed MPS]
@@ -163,6 +170,7 @@ int main(int argc, char** argv) {
     else if (cmd == "record") rc = cmd_record(Args(a));
     else if (cmd == "bag") rc = cmd_bag(Args(a));
     else if (cmd == "play") rc = cmd_play(Args(a));
+    else if (cmd == "foxglove-bridge") rc = cmd_foxglove_bridge(Args(a));
     else if (cmd == "plot") rc = cmd_plot(Args(a));
     else {
       std::fprintf(stderr, "dockline: unknown command '%s'\n\n%s", cmd.c_str(), kUsage);

@@ -34,6 +34,43 @@ std::vector<uint8_t> serialize_sample(const dds_topic_descriptor_t* desc, const 
   return out;
 }
 
+// ---- discovery ----------------------------------------------------------------
+
+std::map<std::string, EndpointInfo> discovered_writers(Graph& g) {
+  g.refresh(0);
+  std::map<std::string, EndpointInfo> out;
+  for (auto& e : g.endpoints()) {
+    if (!e.writer || !e.topic.starts_with("rt/")) continue;
+    auto [it, fresh] = out.try_emplace(from_dds_topic(e.topic), e);
+    if (!fresh) {
+      it->second.reliable = it->second.reliable && e.reliable;
+      it->second.transient_local = it->second.transient_local && e.transient_local;
+    }
+  }
+  return out;
+}
+
+PublicationWatch::PublicationWatch() {
+  dds_entity_t pp = Runtime::get().participant();
+  reader_ = dds_create_reader(pp, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr);
+  if (reader_ < 0) throw Error(std::string("cannot read DCPSPublication: ") + dds_strretcode(reader_));
+  cond_ = dds_create_readcondition(reader_, DDS_NOT_READ_SAMPLE_STATE);
+  if (cond_ < 0) {
+    dds_delete(reader_);
+    throw Error("cannot create the DCPSPublication condition");
+  }
+}
+
+PublicationWatch::~PublicationWatch() { dds_delete(reader_); }
+
+void PublicationWatch::mark_read() {
+  // The condition fires on unread samples; Graph re-reads everything itself.
+  void* buf[64] = {};
+  dds_sample_info_t si[64];
+  int n = dds_read(reader_, buf, si, 64, 64);
+  if (n > 0) dds_return_loan(reader_, buf, n);
+}
+
 // ---- reader -------------------------------------------------------------------
 
 RawReader::RawReader(const std::string& ros_topic, const dds_topic_descriptor_t* desc, const dds_qos_t* qos) {

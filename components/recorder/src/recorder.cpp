@@ -11,6 +11,7 @@
 #include "dockline/core/names.hpp"
 #include "dockline/core/pubsub.hpp"
 #include "dockline/core/runtime.hpp"
+#include "dockline/foxglove/convert.hpp"
 #include "dockline/recorder/raw_cdr.hpp"
 #include "dockline/reflect.hpp"
 
@@ -92,6 +93,10 @@ struct Recording::Impl {
     std::unique_ptr<LocalTap> tap;
     uint16_t channel = 0;
     uint32_t seq = 0;
+    std::unique_ptr<foxglove::Converter> fox;  // with RecordOptions::foxglove, for types that have one
+    uint16_t fox_channel = 0;
+    uint32_t fox_seq = 0;
+    std::vector<uint8_t> fox_buf;
     TopicStats stats;
     uint64_t write_failures = 0;
     void execute() override { impl->drain(*this); }
@@ -121,7 +126,8 @@ struct Recording::Impl {
   std::vector<std::unique_ptr<Topic>> topics;
   std::set<std::string> warned;
   Graph graph;
-  dds_entity_t pub_reader = 0, pub_cond = 0, local_guard = 0;
+  PublicationWatch watch;
+  dds_entity_t local_guard = 0;
   Discovery discovery;
   LocalWake local_wake;
   bool closed = false;
@@ -131,20 +137,15 @@ struct Recording::Impl {
     discovery.impl = this;
     local_wake.impl = this;
     open_file();
-    dds_entity_t pp = Runtime::get().participant();
-    // Our own view of DCPSPublication only to be woken by discovery; Graph reads it all.
-    pub_reader = dds_check(dds_create_reader(pp, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr), "publication reader");
-    pub_cond = dds_check(dds_create_readcondition(pub_reader, DDS_NOT_READ_SAMPLE_STATE), "publication condition");
-    local_guard = dds_check(dds_create_guardcondition(pp), "recorder guard");
-    exec.attach(pub_cond, &discovery);
+    local_guard = dds_check(dds_create_guardcondition(Runtime::get().participant()), "recorder guard");
+    exec.attach(watch.condition(), &discovery);
     exec.attach(local_guard, &local_wake);
   }
 
   ~Impl() {
-    exec.detach(pub_cond);
+    exec.detach(watch.condition());
     exec.detach(local_guard);
     for (auto& t : topics) detach(*t);
-    dds_delete(pub_reader);
     dds_delete(local_guard);
   }
 
@@ -163,14 +164,20 @@ struct Recording::Impl {
     files.push_back(path);
     schema_ids.clear();
     // A new split file declares every channel again, with the same ids.
-    for (auto& t : topics) t->channel = add_channel(*t);
+    for (auto& t : topics) add_channels(*t);
   }
 
-  uint16_t add_channel(Topic& t) {
-    auto it = schema_ids.find(t.type->dds_name);
-    uint16_t sid = it != schema_ids.end() ? it->second
-                                          : (schema_ids[t.type->dds_name] = writer->add_schema(t.type->dds_name, "omgidl", t.type->idl_schema));
-    return writer->add_channel(sid, t.name, "cdr", t.metadata);
+  uint16_t schema_id(const std::string& name, const std::string& idl) {
+    auto it = schema_ids.find(name);
+    return it != schema_ids.end() ? it->second : (schema_ids[name] = writer->add_schema(name, "omgidl", idl));
+  }
+
+  void add_channels(Topic& t) {
+    t.channel = writer->add_channel(schema_id(t.type->dds_name, t.type->idl_schema), t.name, "cdr", t.metadata);
+    if (t.fox) {
+      const auto& c = t.fox->channel();
+      t.fox_channel = writer->add_channel(schema_id(c.schema_name, *c.schema_idl), c.topic, "cdr", {{"source_topic", t.name}});
+    }
   }
 
   bool wanted(const std::string& ros) const {
@@ -179,44 +186,30 @@ struct Recording::Impl {
   }
 
   void discover() {
-    void* buf[64] = {};
-    dds_sample_info_t si[64];
-    // Mark as read (the condition fires on unread samples); Graph re-reads everything.
-    int n = dds_read(pub_reader, buf, si, 64, 64);
-    if (n > 0) dds_return_loan(pub_reader, buf, n);
-    graph.refresh(0);
-    std::map<std::string, std::vector<EndpointInfo>> writers;
-    for (auto& e : graph.endpoints())
-      if (e.writer && e.topic.starts_with("rt/")) writers[from_dds_topic(e.topic)].push_back(e);
-    for (auto& [ros, ws] : writers) {
+    watch.mark_read();
+    for (auto& [ros, w] : discovered_writers(graph)) {
       if (!wanted(ros)) continue;
       bool known = false;
       for (auto& t : topics) known |= t->name == ros;
       if (known) continue;
-      const auto* type = reflect::find_type(ws.front().type);
+      const auto* type = reflect::find_type(w.type);
       if (!type) {
         if (warned.insert(ros).second)
-          warn(ros + " has type " + ws.front().type + ", which this dockline does not know: not recorded");
+          warn(ros + " has type " + w.type + ", which this dockline does not know: not recorded");
         continue;
       }
-      add_topic(ros, type, ws);
+      add_topic(ros, type, w);
     }
   }
 
-  void add_topic(const std::string& ros, const reflect::TypeInfo* type, const std::vector<EndpointInfo>& ws) {
+  void add_topic(const std::string& ros, const reflect::TypeInfo* type, const EndpointInfo& w) {
     auto t = std::make_unique<Topic>();
     t->impl = this;
     t->name = ros;
     t->type = type;
     t->stats.topic = ros;
     t->stats.type = type->dds_name;
-    // A reader that matches every writer seen so far: reliable only if all are,
-    // transient-local only if all are (a TL reader does not match a volatile writer).
-    EndpointInfo w = ws.front();
-    for (auto& e : ws) {
-      w.reliable = w.reliable && e.reliable;
-      w.transient_local = w.transient_local && e.transient_local;
-    }
+    if (opts.foxglove) t->fox = foxglove::Converter::make(ros, *type);
     auto [spec, desc] = recorded_qos(w);
     t->metadata = {{"qos", desc},
                    {"qos_profile", profile_name(spec.profile)},
@@ -243,16 +236,19 @@ struct Recording::Impl {
     }
     {
       std::lock_guard lk(m);
-      t->channel = add_channel(*t);
+      add_channels(*t);
       topics.push_back(std::move(t));
     }
     Topic& ref = *topics.back();
     exec.attach(ref.reader->read_condition(), &ref);
     if (ref.tap) ref.intra->add(ref.tap.get());
     if (info) info("recording " + ros + " [" + type->dds_name + "] qos: " + desc);
+    if (info && ref.fox) info("recording " + ref.fox->channel().topic + " [" + ref.fox->channel().schema_name + "] from " + ros);
   }
 
-  void record(Topic& t, int64_t log_ns, int64_t pub_ns, std::span<const uint8_t> cdr) {
+  // `sample`: the C struct when the sample was published in this process (else the
+  // Foxglove conversion reads the bytes).
+  void record(Topic& t, int64_t log_ns, int64_t pub_ns, std::span<const uint8_t> cdr, const void* sample = nullptr) {
     int64_t stamp = header_stamp_ns(t.type->dds_name, cdr);
     uint64_t publish = static_cast<uint64_t>(stamp > 0 ? stamp : (pub_ns > 0 ? pub_ns : log_ns));
     try {
@@ -261,6 +257,22 @@ struct Recording::Impl {
       std::lock_guard lk(m);
       if (t.write_failures++ == 0) warn(t.name + ": " + e.what());
       return;
+    }
+    if (t.fox) {
+      std::string why;
+      bool ok = sample ? t.fox->convert(sample, t.fox_buf, why) : t.fox->convert_cdr(cdr, t.fox_buf, why);
+      if (ok) {
+        try {
+          writer->write(t.fox_channel, t.fox_seq++, static_cast<uint64_t>(log_ns), publish, t.fox_buf);
+        } catch (const std::exception& e) {
+          why = e.what();
+          ok = false;
+        }
+      }
+      std::lock_guard lk(m);
+      if (ok) ++t.stats.foxglove;
+      // A sample without a Foxglove form (an invalid dock estimate: `why` empty) is not a failure.
+      else if (!why.empty() && t.stats.foxglove_failed++ == 0) warn(t.fox->channel().topic + ": not written: " + why);
     }
     {
       std::lock_guard lk(m);
@@ -294,7 +306,7 @@ struct Recording::Impl {
         t.tap->q.pop_front();
       }
       auto bytes = serialize_sample(t.type->desc, s.second.get());
-      record(t, s.first, s.first, bytes);
+      record(t, s.first, s.first, bytes, s.second.get());
     }
   }
 

@@ -14,7 +14,8 @@ class Recorder : public Component {
         .add_string("path", std::nullopt, "output file (.mcap); must be set").read_only()
         .add_strings("topics", std::vector<std::string>{}, "ROS topic names to record; empty: every topic").read_only()
         .add_string("compression", "zstd", "chunk compression").choices({"zstd", "lz4", "none"}).read_only()
-        .add_double("split_size", 0.0, "MB", "start a new file after this many MB (0: one file)").range(0, 1e6).read_only();
+        .add_double("split_size", 0.0, "MB", "start a new file after this many MB (0: one file)").range(0, 1e6).read_only()
+        .add_bool("foxglove", false, "also write camera frames and sonar fans as foxglove::RawImage and poses as foxglove::FrameTransform, on /foxglove/...").read_only();
   }
 
   explicit Recorder(Context& ctx) : ctx_(ctx) {
@@ -23,15 +24,12 @@ class Recorder : public Component {
     for (auto& t : ctx.params().get<std::vector<std::string>>("topics")) o.topics.push_back(ctx.resolve(t));
     o.compression = mcap::parse_compression(ctx.params().get<std::string>("compression"));
     o.split_bytes = static_cast<uint64_t>(ctx.params().get<double>("split_size") * 1e6);
+    o.foxglove = ctx.params().get<bool>("foxglove");
     rec_ = std::make_unique<Recording>(
         o, ctx.executor(), [this](const std::string& w) { ctx_.log().warn("{}", w); },
         [this](const std::string& i) { ctx_.log().info("{}", i); });
     // Losses show in the heartbeat's dropped counter.
-    timer_ = ctx.executor().add_timer(1.0, [this] {
-      uint64_t lost = rec_->lost();
-      if (lost > reported_) ctx_.count_dropped(lost - reported_);
-      reported_ = lost;
-    }, true);
+    timer_ = ctx.executor().add_timer(1.0, [this] { ctx_.count_dropped_total(rec_->lost()); }, true);
   }
   ~Recorder() override {
     timer_->cancel();
@@ -44,7 +42,6 @@ class Recorder : public Component {
   Context& ctx_;
   std::unique_ptr<Recording> rec_;
   std::shared_ptr<Timer> timer_;
-  uint64_t reported_ = 0;
 };
 
 }  // namespace dockline::recorder

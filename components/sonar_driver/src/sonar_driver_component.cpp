@@ -95,8 +95,7 @@ class SonarDriver : public Component {
       ctx_.set_state(want, h.reason);
       reason_ = h.reason;
     }
-    const uint64_t d = backend_->dropped();
-    if (d > dropped_) ctx_.count_dropped(d - dropped_), dropped_ = d;
+    ctx_.count_dropped_total(backend_->dropped());
   }
 
   void tick() {
@@ -149,7 +148,6 @@ class SonarDriver : public Component {
   SonarPing ping_data_;
   uint64_t ping_ = 0;
   std::string reason_;
-  uint64_t dropped_ = 0;
 };
 
 }  // namespace dockline::sonar_driver

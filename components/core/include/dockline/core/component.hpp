@@ -109,6 +109,12 @@ class Context {
   void defer_activation() { defer_activation_ = true; }
   bool activation_deferred() const { return defer_activation_; }
   void count_dropped(uint64_t n = 1) { dropped_extra_ += n; }
+  // The same from a running total kept elsewhere (a library's loss counter): counts what it
+  // grew by since the last call. Call it from one thread.
+  void count_dropped_total(uint64_t total) {
+    if (total > dropped_total_seen_) count_dropped(total - dropped_total_seen_);
+    dropped_total_seen_ = total;
+  }
   // An input the component must not act on (a non-finite pose from any writer): counted as
   // dropped, and logged the first time and every 100th after with `why` and the topic.
   void reject_input(const char* topic, const char* why);
@@ -139,6 +145,7 @@ class Context {
   std::string failed_;                           // why construction failed ("" = it did not)
   bool defer_activation_ = false;
   std::atomic<uint64_t> dropped_extra_{0};
+  uint64_t dropped_total_seen_ = 0;
   std::atomic<uint64_t> rejected_{0};
   struct Internals;  // heartbeat, parameter service, timers
   std::unique_ptr<Internals> in_;

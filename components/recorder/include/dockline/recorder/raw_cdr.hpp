@@ -7,10 +7,12 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <span>
 #include <string>
 #include <vector>
 
+#include "dockline/core/graph.hpp"
 #include "dockline/core/qos.hpp"
 
 namespace dockline::recorder {
@@ -44,6 +46,27 @@ class RawReader {
 
  private:
   dds_entity_t reader_ = 0, readcond_ = 0;
+};
+
+// Writers of DDS topics (rt/...) that discovery knows now, by ROS topic name, each topic's
+// as the one writer that a reader matching all of them has to match: reliable only if all
+// are, transient-local only if all are (a transient-local reader does not match a volatile
+// writer); type and QoS text of the first. Refreshes `g`.
+std::map<std::string, EndpointInfo> discovered_writers(Graph& g);
+
+// Wakes an executor when discovery learns of a writer: attach condition(), call
+// mark_read() in the callback, then look at discovered_writers().
+class PublicationWatch {
+ public:
+  PublicationWatch();
+  ~PublicationWatch();
+  PublicationWatch(const PublicationWatch&) = delete;
+  PublicationWatch& operator=(const PublicationWatch&) = delete;
+  dds_entity_t condition() const { return cond_; }
+  void mark_read();
+
+ private:
+  dds_entity_t reader_ = 0, cond_ = 0;
 };
 
 class RawWriter {

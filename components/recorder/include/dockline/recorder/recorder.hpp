@@ -25,16 +25,22 @@ struct RecordOptions {
   uint64_t split_bytes = 0;            // 0: one file
   std::size_t chunk_size = 4u << 20;
   bool include_local = true;           // samples published in this process
+  // Also write Foxglove's well-known schemas (dockline/foxglove/convert.hpp): camera frames
+  // and sonar fans as foxglove::RawImage, poses as foxglove::FrameTransform, on /foxglove/...
+  bool foxglove = false;
 };
 
 struct TopicStats {
-  std::string topic, type;
+  std::string topic, type;  // derived /foxglove topics are counted with their source
   uint64_t messages = 0, bytes = 0;
   // Samples of this topic that did not make it into the file: DDS SAMPLE_LOST and
   // SAMPLE_REJECTED counts of our reader, in-process samples dropped because our queue
   // was full, and writes that failed. (Reader history is KEEP_ALL, so DDS never
   // overwrites an unrecorded sample silently.)
   uint64_t lost = 0;
+  // With RecordOptions::foxglove: messages written on the derived /foxglove topic, and
+  // samples that could not be converted (malformed: sizes that disagree, NaN poses).
+  uint64_t foxglove = 0, foxglove_failed = 0;
 };
 
 class Recording {
