@@ -44,6 +44,18 @@ dockline_test(unit_names_qos unit/test_names_qos.cpp)
 dockline_test(unit_params unit/test_params.cpp)
 dockline_test(unit_launch unit/test_launch.cpp)
 dockline_test(unit_msgs_reflect unit/test_msgs_reflect.cpp)
+# The ROS 2 interface package generated from the IDL (idl/ros2/dockline_msgs) is the one
+# checked in (regenerate: python3 idl/gen_ros2_package.py --base-dir idl -o
+# idl/ros2/dockline_msgs idl/dockline_msgs/*.idl), and decodes dockline's bytes as
+# dockline does (@foxglove/rosmsg2-serialization; SKIP without tests/npm/node_modules).
+file(GLOB _ros2_idl ${CMAKE_SOURCE_DIR}/idl/dockline_msgs/*.idl)
+add_test(NAME ros2_package_sync
+  COMMAND Python3::Interpreter ${CMAKE_SOURCE_DIR}/idl/gen_ros2_package.py --base-dir ${CMAKE_SOURCE_DIR}/idl
+          --check ${CMAKE_SOURCE_DIR}/idl/ros2/dockline_msgs ${_ros2_idl})
+add_test(NAME ros2_msgs_npm
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/npm/run_ros2_msgs.sh $<TARGET_FILE:unit_msgs_reflect>
+          ${CMAKE_SOURCE_DIR}/idl/ros2/dockline_msgs/msg ${CMAKE_CURRENT_BINARY_DIR}/npm-ros2-msgs)
+set_tests_properties(ros2_msgs_npm PROPERTIES SKIP_RETURN_CODE 77)
 dockline_test(unit_sim unit/test_sim_world.cpp unit/test_fls_model.cpp unit/test_camera_model.cpp)
 target_link_libraries(unit_sim PRIVATE dockline_sim)
 dockline_test(unit_camera_detector unit/test_camera_detector.cpp)

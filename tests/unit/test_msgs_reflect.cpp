@@ -460,3 +460,101 @@ TEST_CASE("normalize_cdr refuses XCDR2 samples cut inside their last 8-byte memb
   std::vector<char> empty;
   CHECK_FALSE(r::normalize_cdr(dockline_msgs_msg_dds__Clock__desc, empty, false, 2));
 }
+
+// Run by tests/npm/run_ros2_msgs.sh (ctest ros2_msgs_npm): one sample of every dockline
+// type with every field set (sequences of two, strings with a non-ASCII letter), as CDR
+// bytes and as dockline's own decoding (reflect::to_json), with the type's constants, for
+// @foxglove/rosmsg2-serialization to decode through the generated ROS 2 .msg files.
+namespace {
+void fill_element(const dockline::reflect::Field& f, unsigned char* p, uint64_t& k) {
+  using dockline::reflect::Kind;
+  const uint64_t v = ++k;
+  switch (f.kind) {
+    case Kind::Bool: *reinterpret_cast<bool*>(p) = v % 2; break;
+    case Kind::Char: *reinterpret_cast<char*>(p) = static_cast<char>('a' + v % 26); break;
+    case Kind::Octet:
+    case Kind::UInt8: *p = static_cast<unsigned char>(v % 200 + 1); break;
+    case Kind::Int8: *reinterpret_cast<int8_t*>(p) = static_cast<int8_t>(-static_cast<int>(v % 100)); break;
+    case Kind::Int16: *reinterpret_cast<int16_t*>(p) = static_cast<int16_t>(-static_cast<int>(v * 7)); break;
+    case Kind::UInt16: *reinterpret_cast<uint16_t*>(p) = static_cast<uint16_t>(v * 11); break;
+    case Kind::Int32: *reinterpret_cast<int32_t*>(p) = -static_cast<int32_t>(v * 1001); break;
+    case Kind::UInt32: *reinterpret_cast<uint32_t*>(p) = static_cast<uint32_t>(v * 70001); break;
+    case Kind::Int64: *reinterpret_cast<int64_t*>(p) = -static_cast<int64_t>(v * 1000000007); break;  // below 2^53: exact in JSON
+    case Kind::UInt64: *reinterpret_cast<uint64_t*>(p) = v * 1000000009; break;
+    case Kind::Float: *reinterpret_cast<float*>(p) = static_cast<float>(v % 64) + 0.25f; break;  // exact in float32
+    case Kind::Double: *reinterpret_cast<double*>(p) = static_cast<double>(v) / 3.0; break;
+    case Kind::String: *reinterpret_cast<char**>(p) = dds_string_dup(("s" + std::to_string(v) + " \xc3\xa9").c_str()); break;
+    case Kind::BoundedString: std::snprintf(reinterpret_cast<char*>(p), f.bound + 1, "b%llu", (unsigned long long)v); break;
+    case Kind::Struct: break;  // filled by the caller
+  }
+}
+
+void fill_sample(const dockline::reflect::TypeInfo& t, unsigned char* base, uint64_t& k);
+
+void fill_one(const dockline::reflect::Field& f, unsigned char* p, uint64_t& k) {
+  if (f.kind == dockline::reflect::Kind::Struct) fill_sample(*f.struct_type, p, k);
+  else fill_element(f, p, k);
+}
+
+void fill_sample(const dockline::reflect::TypeInfo& t, unsigned char* base, uint64_t& k) {
+  for (const auto& f : t.fields) {
+    const std::size_t n = f.array_len ? f.array_len : 1;
+    const std::size_t stride = f.is_sequence ? sizeof(dds_sequence_t) : dockline::reflect::element_size(f);
+    for (std::size_t i = 0; i < n; ++i) {
+      unsigned char* p = base + f.offset + i * stride;
+      if (!f.is_sequence) {
+        fill_one(f, p, k);
+        continue;
+      }
+      auto* seq = reinterpret_cast<dds_sequence_t*>(p);
+      const std::size_t es = dockline::reflect::element_size(f);
+      seq->_buffer = static_cast<uint8_t*>(dds_alloc(2 * es));
+      std::memset(seq->_buffer, 0, 2 * es);
+      seq->_length = seq->_maximum = 2;
+      seq->_release = true;
+      for (std::size_t j = 0; j < 2; ++j) fill_one(f, seq->_buffer + j * es, k);
+    }
+  }
+}
+}  // namespace
+
+TEST_CASE("samples of every type for the ROS 2 message check", "[.npm_ros2_msgs]") {
+  const char* out = std::getenv("DOCKLINE_NPM_OUT");
+  REQUIRE(out);
+  std::string json = "{\"types\": [\n";
+  uint64_t k = 0;
+  bool first = true;
+  for (const auto* t : dockline::reflect::all_types()) {
+    auto s = dockline::reflect::make_sample(*t);
+    fill_sample(*t, static_cast<unsigned char*>(s.get()), k);
+    dds_ostream_t os;
+    dds_ostream_init(&os, 0, 1);
+    dds_stream_write(&os, static_cast<const char*>(s.get()), t->desc->m_ops);
+    std::string hex = "00010000";
+    char b[3];
+    for (uint32_t i = 0; i < os.m_index; ++i) {
+      std::snprintf(b, sizeof b, "%02x", static_cast<unsigned char*>(os.m_buffer)[i]);
+      hex += b;
+    }
+    dds_ostream_fini(&os);
+    std::string consts = "[";
+    for (const auto& c : t->constants) {
+      if (consts.size() > 1) consts += ",";
+      consts += "{\"name\":";
+      dockline::reflect::write_json_string(consts, c.name);
+      consts += ",\"value\":";
+      dockline::reflect::write_json_string(consts, c.value);
+      consts += "}";
+    }
+    consts += "]";
+    json += std::string(first ? "" : ",\n") + "{\"ros_name\": \"" + t->ros_name + "\", \"cdr\": \"" + hex +
+            "\", \"constants\": " + consts + ", \"value\": " + dockline::reflect::to_json(*t, s.get()) + "}";
+    first = false;
+  }
+  json += "\n]}\n";
+  std::FILE* f = std::fopen((std::string(out) + "/samples.json").c_str(), "w");
+  REQUIRE(f);
+  std::fputs(json.c_str(), f);
+  std::fclose(f);
+  CHECK(k > 300);
+}
