@@ -94,6 +94,7 @@ target_link_libraries(unit_em_locator PRIVATE dockline_em_locator dockline_sim)
 dockline_test(unit_winch unit/test_winch_controller.cpp)
 target_link_libraries(unit_winch PRIVATE dockline_winch_controller dockline_sim)
 dockline_test(int_winch_sil integration/test_winch_sil.cpp)
+add_subdirectory(foreign)
 # --- recorder ---
 dockline_test(unit_mcap unit/test_mcap.cpp)
 target_link_libraries(unit_mcap PRIVATE dockline_recorder yaml-cpp)
@@ -103,7 +104,7 @@ add_test(NAME unit_mcap_npm_variants
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/npm/run_variants.sh $<TARGET_FILE:unit_mcap> ${CMAKE_CURRENT_BINARY_DIR}/npm-variants)
 set_tests_properties(unit_mcap_npm_variants PROPERTIES SKIP_RETURN_CODE 77)
 dockline_test(int_record integration/test_record.cpp)
-target_link_libraries(int_record PRIVATE dockline_recorder)
+target_link_libraries(int_record PRIVATE dockline_recorder foreign_types)
 # The npm MCAP tools (@mcap/core, @foxglove/omgidl-serialization) read a recording of
 # real DDS traffic; without tests/npm/node_modules (tools/setup_npm.sh) it reports SKIP.
 math(EXPR _npm_domain "${_domain} + 1")
@@ -125,7 +126,6 @@ add_test(NAME int_foxglove_npm
 set_tests_properties(int_foxglove_npm PROPERTIES SKIP_RETURN_CODE 77 RESOURCE_LOCK gige_camera TIMEOUT 600
   ENVIRONMENT "ROS_DOMAIN_ID=${_fox_domain}")
 # --- introspection ---
-add_subdirectory(foreign)
 dockline_test(unit_dynamic_cdr unit/test_dynamic_cdr.cpp)
 # foreign_types: the TypeObjects idlc generated, read back without DDS traffic
 target_link_libraries(unit_dynamic_cdr PRIVATE dockline_introspection foreign_types)

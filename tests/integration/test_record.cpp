@@ -8,8 +8,10 @@
 #include <fstream>
 #include <mutex>
 
+#include "dockline/core/graph.hpp"
 #include "dockline/core/pubsub.hpp"
 #include "dockline/core/runtime.hpp"
+#include "foreign_types.h"
 #include "dockline/recorder/mcap.hpp"
 #include "dockline/recorder/raw_cdr.hpp"
 #include "dockline/recorder/recorder.hpp"
@@ -258,4 +260,90 @@ TEST_CASE("a recording for the npm reader check", "[.npm]") {
     << "    \"fields\": [{\"index\": 0, \"path\": \"temperature\", \"value\": 12.5}, {\"index\": 0, \"path\": \"header.frame_id\", \"value\": \"pressure\"}]}\n"
     << "}}\n";
   CHECK(np >= 25);
+}
+
+// A rosbag2 file of a ROS 2 type dockline does not know: `play` publishes it under ROS 2's
+// DDS names (rt/chatter, std_msgs::msg::dds_::String_) with the QoS rosbag2 recorded, and
+// a subscriber with ROS 2's own layout of the type (tests/foreign) decodes every message.
+TEST_CASE("play publishes a rosbag2 file's ROS 2 types under ROS 2's DDS names and QoS", "[record][play][ros2]") {
+  TempDir dir;
+  std::string ns = "/" + unique("ros2play");
+  const std::string chatter = ns + "/chatter", latched = ns + "/latched", file = dir.path() + "/ros2.mcap";
+  auto cdr_string = [](const std::string& s) {
+    std::vector<uint8_t> b = {0x00, 0x01, 0x00, 0x00};
+    uint32_t n = static_cast<uint32_t>(s.size() + 1);
+    b.insert(b.end(), reinterpret_cast<uint8_t*>(&n), reinterpret_cast<uint8_t*>(&n) + 4);
+    b.insert(b.end(), s.begin(), s.end());
+    b.push_back(0);
+    while (b.size() % 4) b.push_back(0);
+    return b;
+  };
+  {
+    mcap::WriterOptions wo;
+    wo.profile = "ros2";
+    wo.library = "rosbag2 (as the test writes it)";
+    mcap::Writer w(file, wo);
+    uint16_t sid = w.add_schema("std_msgs/msg/String", "ros2msg", "string data\n");
+    // rosbag2's profiles: reliability 1 reliable / 2 best effort, durability 1 transient
+    // local / 2 volatile, history 3 unknown (discovery does not carry it).
+    auto prof = [](int rel, int dur) {
+      return "- history: 3\n  depth: 0\n  reliability: " + std::to_string(rel) + "\n  durability: " + std::to_string(dur) +
+             "\n  deadline:\n    sec: 2147483647\n    nsec: 4294967295\n";
+    };
+    uint16_t c1 = w.add_channel(sid, chatter, "cdr", {{"offered_qos_profiles", prof(1, 2)}});
+    uint16_t c2 = w.add_channel(sid, latched, "cdr", {{"offered_qos_profiles", prof(1, 1)}});
+    for (uint32_t i = 0; i < 5; ++i) {
+      uint64_t t = 1'700'000'000'000'000'000ull + i * 20'000'000ull;
+      w.write(c1, i, t, t, cdr_string("hello " + std::to_string(i)));
+    }
+    w.write(c2, 0, 1'700'000'000'100'000'000ull, 1'700'000'000'100'000'000ull, cdr_string("the last word"));
+    w.close();
+  }
+  // Subscribers of ROS 2's std_msgs/msg/String, as rmw_cyclonedds names and lays it out.
+  dds_entity_t pp = Runtime::get().participant();
+  auto reader = [&](const std::string& topic, bool tl) {
+    dds_entity_t t = dds_create_topic(pp, &std_msgs_msg_dds__String__desc, ("rt" + topic).c_str(), nullptr, nullptr);
+    REQUIRE(t > 0);
+    dds_qos_t* q = dds_create_qos();
+    dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+    dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+    if (tl) dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
+    dds_entity_t r = dds_create_reader(pp, t, q, nullptr);
+    dds_delete_qos(q);
+    REQUIRE(r > 0);
+    return r;
+  };
+  dds_entity_t rc = reader(chatter, false), rl = reader(latched, true);
+  Child play({dockline_bin(), "play", file, "--wait-for-readers", "15"});
+  // While it plays: its writers on the graph, with ROS 2's type name and the recorded QoS.
+  Graph g;
+  auto w1 = g.wait_for_writer(chatter, 15), w2 = g.wait_for_writer(latched, 15);
+  REQUIRE(w1);
+  REQUIRE(w2);
+  CHECK(w1->type == "std_msgs::msg::dds_::String_");
+  CHECK(w1->reliable);
+  CHECK_FALSE(w1->transient_local);
+  CHECK(w2->reliable);
+  CHECK(w2->transient_local);
+  auto take_all = [](dds_entity_t r, std::vector<std::string>& out, std::size_t want) {
+    return wait_until([&] {
+      void* ptrs[8] = {};
+      dds_sample_info_t si[8];
+      int n = dds_take(r, ptrs, si, 8, 8);
+      for (int i = 0; i < n; ++i)
+        if (si[i].valid_data) out.emplace_back(static_cast<std_msgs_msg_dds__String_*>(ptrs[i])->data);
+      if (n > 0) dds_return_loan(r, ptrs, n);
+      return out.size() >= want;
+    }, 20);
+  };
+  std::vector<std::string> got, last;
+  REQUIRE(take_all(rc, got, 5));
+  REQUIRE(take_all(rl, last, 1));
+  CHECK(got == std::vector<std::string>{"hello 0", "hello 1", "hello 2", "hello 3", "hello 4"});
+  CHECK(last == std::vector<std::string>{"the last word"});
+  REQUIRE(play.wait_exit(30) == 0);
+  CHECK(play.output().find("played as the DDS type std_msgs::msg::dds_::String_") != std::string::npos);
+  CHECK(play.output().find("played messages=6 failed=0 topics=2") != std::string::npos);
+  dds_delete(rc);
+  dds_delete(rl);
 }

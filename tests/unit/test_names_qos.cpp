@@ -36,6 +36,8 @@ TEST_CASE("a topic typed in DDS or ROS style gives its ROS name", "[names]") {
 
 TEST_CASE("type names mangle like rmw_cyclonedds", "[names]") {
   CHECK(to_dds_type("dockline_msgs/msg/SonarImage") == "dockline_msgs::msg::dds_::SonarImage_");
+  CHECK(to_dds_type("std_msgs/String") == "std_msgs::msg::dds_::String_");  // ROS 1 spelling
+  CHECK(to_dds_type("Header") == "Header");
   CHECK(from_dds_type("dockline_msgs::msg::dds_::SonarImage_") == "dockline_msgs/msg/SonarImage");
   CHECK(from_dds_type("std_msgs::msg::dds_::String_") == "std_msgs/msg/String");
   CHECK(from_dds_type("Plain") == "Plain");

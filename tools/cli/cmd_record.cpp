@@ -196,19 +196,22 @@ Printer printer_for(const mcap::Bag& r, const mcap::Channel& c) {
   throw Error(where + ": schema encoding '" + s->encoding + "' cannot be decoded (ros2msg and omgidl can)");
 }
 
-// rosbag2's `offered_qos_profiles` channel metadata (a YAML list, one profile per
-// publisher; the policies as numbers, rmw's enums, or as names in newer rosbag2) in
-// dockline's words: "reliable volatile", "reliable transient_local keep_last(10)", "+N
-// more" for further publishers.
-// "?" when there is none or it cannot be read.
-std::string rosbag2_qos(const mcap::Channel& c) {
+// rosbag2's `offered_qos_profiles` channel metadata: a YAML list, one profile per
+// publisher, the policies as numbers (rmw's enums) or, in newer rosbag2, as names.
+struct OfferedQos {
+  std::string reliability = "?", durability = "?", history = "?";  // of the first publisher
+  int depth = 0;
+  std::size_t publishers = 0;
+  bool all_reliable = true, all_transient_local = true;  // over every publisher
+};
+
+std::optional<OfferedQos> offered_qos(const mcap::Channel& c) {
   auto it = c.metadata.find("offered_qos_profiles");
-  if (it == c.metadata.end()) return "?";
+  if (it == c.metadata.end()) return std::nullopt;
   try {
     YAML::Node list = YAML::Load(it->second);
-    if (!list.IsSequence() || list.size() == 0) return "?";
-    const YAML::Node p = list[0];
-    auto policy = [&](const char* key, std::initializer_list<const char*> names) -> std::string {
+    if (!list.IsSequence() || list.size() == 0) return std::nullopt;
+    auto policy = [](const YAML::Node& p, const char* key, std::initializer_list<const char*> names) -> std::string {
       const YAML::Node v = p[key];
       if (!v || !v.IsScalar()) return "?";
       int k = -1;
@@ -222,19 +225,39 @@ std::string rosbag2_qos(const mcap::Channel& c) {
         if (static_cast<int>(i++) == k) return n;
       return "?";
     };
-    std::string rel = policy("reliability", {"system_default", "reliable", "best_effort", "unknown", "best_available"});
-    std::string dur = policy("durability", {"system_default", "transient_local", "volatile", "unknown", "best_available"});
-    std::string hist = policy("history", {"system_default", "keep_last", "keep_all", "unknown"});
-    // rosbag2 records the history of an offered profile as unknown (3): discovery does not
-    // carry it. Only a known one is shown.
-    std::string out = rel + " " + dur;
-    if (hist == "keep_last" || hist == "keep_all") out += " " + hist;
-    if (hist == "keep_last" && p["depth"]) out += "(" + p["depth"].Scalar() + ")";
-    if (list.size() > 1) out += " +" + std::to_string(list.size() - 1) + " more";
-    return out;
+    OfferedQos q;
+    q.publishers = list.size();
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const YAML::Node p = list[i];
+      std::string rel = policy(p, "reliability", {"system_default", "reliable", "best_effort", "unknown", "best_available"});
+      std::string dur = policy(p, "durability", {"system_default", "transient_local", "volatile", "unknown", "best_available"});
+      q.all_reliable = q.all_reliable && rel == "reliable";
+      q.all_transient_local = q.all_transient_local && dur == "transient_local";
+      if (i == 0) {
+        q.reliability = rel;
+        q.durability = dur;
+        q.history = policy(p, "history", {"system_default", "keep_last", "keep_all", "unknown"});
+        if (p["depth"] && p["depth"].IsScalar()) q.depth = p["depth"].as<int>(0);
+      }
+    }
+    return q;
   } catch (const YAML::Exception&) {
-    return "?";
+    return std::nullopt;
   }
+}
+
+// In dockline's words: "reliable volatile", "reliable transient_local keep_last(10)", "+N
+// more" for further publishers; "?" when there is none or it cannot be read.
+std::string rosbag2_qos(const mcap::Channel& c) {
+  auto q = offered_qos(c);
+  if (!q) return "?";
+  // rosbag2 records the history of an offered profile as unknown (3): discovery does not
+  // carry it. Only a known one is shown.
+  std::string out = q->reliability + " " + q->durability;
+  if (q->history == "keep_last" || q->history == "keep_all") out += " " + q->history;
+  if (q->history == "keep_last" && q->depth > 0) out += "(" + std::to_string(q->depth) + ")";
+  if (q->publishers > 1) out += " +" + std::to_string(q->publishers - 1) + " more";
+  return out;
 }
 
 }  // namespace
@@ -350,10 +373,21 @@ int cmd_bag(Args a) {
 
 namespace {
 
+// What `play` republishes a channel with: dockline's recorded profile; else rosbag2's
+// offered profiles as rosbag2 plays them (reliable only if every recorded publisher was,
+// transient-local only if every one was); else reliable, volatile, keep last 10.
 QosSpec qos_from_metadata(const mcap::Channel& c) {
   QosSpec q{QosProfile::ReliableState, 0};
-  if (auto it = c.metadata.find("qos_profile"); it != c.metadata.end()) parse_profile(it->second, &q.profile);
-  if (auto it = c.metadata.find("qos_depth"); it != c.metadata.end()) q.depth = std::max(0, std::atoi(it->second.c_str()));
+  if (auto it = c.metadata.find("qos_profile"); it != c.metadata.end()) {
+    parse_profile(it->second, &q.profile);
+    if (auto d = c.metadata.find("qos_depth"); d != c.metadata.end()) q.depth = std::max(0, std::atoi(d->second.c_str()));
+  } else if (auto o = offered_qos(c)) {
+    q.profile = !o->all_reliable        ? QosProfile::SensorData
+                : o->all_transient_local ? QosProfile::Latched
+                : o->history == "keep_all" ? QosProfile::Command
+                                           : QosProfile::ReliableState;
+    if (o->history == "keep_last" && o->depth > 0) q.depth = o->depth;
+  }
   return q;
 }
 
@@ -389,13 +423,27 @@ int cmd_play(Args a) {
     if (c.topic == clock_topic) continue;  // we publish our own clock from the log time
     auto* s = r.schema_of(c);
     auto it = c.metadata.find("dds_type");
-    const reflect::TypeInfo* t = reflect::find_type(it != c.metadata.end() ? it->second : (s ? s->name : ""));
-    if (!t || c.message_encoding != "cdr") {
-      std::fprintf(stderr, "warning: %s: type %s (encoding %s) is not a dockline type: not played\n", c.topic.c_str(),
-                   s ? s->name.c_str() : "?", c.message_encoding.c_str());
+    const std::string type = it != c.metadata.end() ? it->second : (s ? s->name : "");
+    const reflect::TypeInfo* t = reflect::find_type(type);
+    if (c.message_encoding != "cdr" || type.empty()) {
+      std::fprintf(stderr, "warning: %s: %s (encoding %s): only CDR messages of a named type are played\n", c.topic.c_str(),
+                   type.empty() ? "no schema" : type.c_str(), c.message_encoding.c_str());
       continue;
     }
-    writers[id] = std::make_unique<recorder::RawWriter>(c.topic, t->desc, qos_from_metadata(c));
+    QosSpec q = qos_from_metadata(c);
+    try {
+      if (t) {
+        writers[id] = std::make_unique<recorder::RawWriter>(c.topic, t->desc, q);
+      } else {
+        // A type dockline does not know (a ROS 2 bag's std_msgs/msg/String): under ROS 2's
+        // DDS name for it, the recorded bytes as they are.
+        const std::string dds = s && s->encoding == "ros2msg" ? to_dds_type(type) : type;
+        writers[id] = std::make_unique<recorder::RawWriter>(c.topic, dds, q);
+        std::printf("%s: %s, played as the DDS type %s (not checked by dockline)\n", c.topic.c_str(), type.c_str(), dds.c_str());
+      }
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "warning: %s: not played: %s\n", c.topic.c_str(), e.what());
+    }
   }
   if (writers.empty()) throw Error(r.path() + ": nothing to play");
   Publisher<topics::m::Clock> clock(clock_topic, topics::kClock.qos);

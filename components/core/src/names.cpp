@@ -46,10 +46,11 @@ std::string ros_topic_name(std::string_view user_input) {
 }
 
 std::string to_dds_type(std::string_view ros_type) {
-  // pkg/msg/T -> pkg::msg::dds_::T_
+  // pkg/msg/T -> pkg::msg::dds_::T_; pkg/T (ROS 1's spelling) as pkg/msg/T
   auto a = ros_type.find('/');
   auto b = ros_type.rfind('/');
-  if (a == std::string_view::npos || a == b) return std::string(ros_type);
+  if (a == std::string_view::npos) return std::string(ros_type);
+  if (a == b) return std::string(ros_type.substr(0, a)) + "::msg::dds_::" + std::string(ros_type.substr(a + 1)) + "_";
   return std::string(ros_type.substr(0, a)) + "::" + std::string(ros_type.substr(a + 1, b - a - 1)) +
          "::dds_::" + std::string(ros_type.substr(b + 1)) + "_";
 }

@@ -129,11 +129,21 @@ uint32_t RawReader::matched_writers() const {
 
 namespace {
 
+// A serdata that is just bytes: borrowed (dds_writecdr converts it into the topic's own
+// type before it returns) or owned (it stays in the writer's history as it is).
 struct ByteSerdata {
   ddsi_serdata c;  // first: Cyclone sees only this part
-  const uint8_t* data;
-  uint32_t size;
+  const uint8_t* data = nullptr;
+  uint32_t size = 0;
+  std::vector<uint8_t> owned;
 };
+
+ByteSerdata* new_serdata(const ddsi_sertype* t, ddsi_serdata_kind kind) {
+  auto* d = new ByteSerdata;
+  ddsi_serdata_init(&d->c, t, kind);
+  d->c.hash = t ? t->serdata_basehash : 0;  // keyless: every sample is the one instance
+  return d;
+}
 
 uint32_t bs_size(const ddsi_serdata* d) { return reinterpret_cast<const ByteSerdata*>(d)->size; }
 void bs_free(ddsi_serdata* d) { delete reinterpret_cast<ByteSerdata*>(d); }
@@ -152,14 +162,46 @@ size_t bs_print(const ddsi_sertype*, const ddsi_serdata*, char* buf, size_t size
   return 0;
 }
 void bs_keyhash(const ddsi_serdata*, ddsi_keyhash* buf, bool) { std::memset(buf, 0, sizeof *buf); }
+// The writer's instance map keeps an untyped key-only copy of a sample: for a keyless
+// type, an empty one.
+ddsi_serdata* bs_to_untyped(const ddsi_serdata* d) {
+  auto* k = new_serdata(d->type, SDK_KEY);
+  k->c.type = nullptr;
+  k->c.hash = d->hash;
+  return &k->c;
+}
+// Samples of a type dockline does not know cannot be read into a struct, nor received by
+// this process (it only writes them): Cyclone drops what from_ser refuses.
+ddsi_serdata* bs_from_ser(const ddsi_sertype*, ddsi_serdata_kind, const nn_rdata*, size_t) { return nullptr; }
+ddsi_serdata* bs_from_ser_iov(const ddsi_sertype* t, ddsi_serdata_kind kind, ddsrt_msg_iovlen_t niov,
+                              const ddsrt_iovec_t* iov, size_t size) {
+  auto* d = new_serdata(t, kind);
+  d->owned.reserve(size);
+  for (ddsrt_msg_iovlen_t i = 0; i < niov; ++i) {
+    const auto* b = static_cast<const uint8_t*>(iov[i].iov_base);
+    d->owned.insert(d->owned.end(), b, b + iov[i].iov_len);
+  }
+  d->data = d->owned.data();
+  d->size = static_cast<uint32_t>(d->owned.size());
+  return &d->c;
+}
+ddsi_serdata* bs_from_keyhash(const ddsi_sertype* t, const ddsi_keyhash*) { return &new_serdata(t, SDK_KEY)->c; }
+bool bs_to_sample(const ddsi_serdata*, void*, void**, void*) { return false; }
+bool bs_untyped_to_sample(const ddsi_sertype*, const ddsi_serdata*, void*, void**, void*) { return false; }
 
 ddsi_serdata_ops make_serdata_ops() {
   ddsi_serdata_ops o{};
   o.eqkey = bs_eqkey;
   o.get_size = bs_size;
+  o.from_ser = bs_from_ser;
+  o.from_ser_iov = bs_from_ser_iov;
+  o.from_keyhash = bs_from_keyhash;
   o.to_ser = bs_to_ser;
   o.to_ser_ref = bs_to_ser_ref;
   o.to_ser_unref = bs_to_ser_unref;
+  o.to_sample = bs_to_sample;
+  o.to_untyped = bs_to_untyped;
+  o.untyped_to_sample = bs_untyped_to_sample;
   o.free = bs_free;
   o.print = bs_print;
   o.get_keyhash = bs_keyhash;
@@ -167,6 +209,7 @@ ddsi_serdata_ops make_serdata_ops() {
 }
 const ddsi_serdata_ops kSerdataOps = make_serdata_ops();
 
+// The label of borrowed bytes, never registered with a domain.
 void st_free(ddsi_sertype*) {}
 void st_zero(const ddsi_sertype*, void*, size_t) {}
 void st_realloc(void**, const ddsi_sertype*, void*, size_t, size_t) {}
@@ -187,6 +230,30 @@ ddsi_sertype_ops make_sertype_ops() {
 }
 const ddsi_sertype_ops kSertypeOps = make_sertype_ops();
 
+// The topic type of a type dockline does not know (a ROS 2 type from a bag): registered,
+// so its writer keeps our owned serdata as it is. Equal to another by name; freed by
+// Cyclone with the last topic that uses it. No type information: readers match it by name.
+void opaque_free(ddsi_sertype* t) {
+  ddsi_sertype_fini(t);
+  delete t;
+}
+bool opaque_equal(const ddsi_sertype* a, const ddsi_sertype* b) { return std::strcmp(a->type_name, b->type_name) == 0; }
+uint32_t opaque_hash(const ddsi_sertype* t) {
+  uint32_t h = 2166136261u;  // FNV-1a of the name
+  for (const char* c = t->type_name; *c; ++c) h = (h ^ static_cast<uint8_t>(*c)) * 16777619u;
+  return h;
+}
+
+ddsi_sertype_ops make_opaque_ops() {
+  ddsi_sertype_ops o = make_sertype_ops();
+  o.version = ddsi_sertype_v0;
+  o.free = opaque_free;
+  o.equal = opaque_equal;
+  o.hash = opaque_hash;
+  return o;
+}
+const ddsi_sertype_ops kOpaqueOps = make_opaque_ops();
+
 }  // namespace
 
 // Never registered with a domain: it only labels our serdata.
@@ -202,10 +269,32 @@ RawWriter::RawWriter(const std::string& ros_topic, const dds_topic_descriptor_t*
   if (writer_ < 0) throw Error("cannot create writer for " + ros_topic + ": " + dds_strretcode(writer_));
   type_ = new RawType;
   ddsi_sertype_init(&type_->st, desc->m_typename, &kSertypeOps, &kSerdataOps, true);
+  label_ = &type_->st;
+}
+
+RawWriter::RawWriter(const std::string& ros_topic, const std::string& dds_type, const QosSpec& qos) {
+  auto& rt = Runtime::get();
+  auto* st = new ddsi_sertype{};
+  ddsi_sertype_init(st, dds_type.c_str(), &kOpaqueOps, &kSerdataOps, true);
+  ddsi_sertype* actual = st;
+  topic_ = dds_create_topic_sertype(rt.participant(), to_dds_topic(ros_topic).c_str(), &actual, nullptr, nullptr, nullptr);
+  if (topic_ < 0) {
+    opaque_free(st);  // not taken
+    throw Error("cannot create topic " + ros_topic + " of type " + dds_type + ": " + dds_strretcode(topic_));
+  }
+  auto q = make_qos(qos);
+  writer_ = dds_create_writer(rt.participant(), topic_, q.get(), nullptr);
+  if (writer_ < 0) {
+    dds_delete(topic_);
+    throw Error("cannot create writer for " + ros_topic + ": " + dds_strretcode(writer_));
+  }
+  label_ = actual;
+  owns_bytes_ = true;
 }
 
 RawWriter::~RawWriter() {
   if (writer_ > 0) dds_delete(writer_);
+  if (topic_ > 0) dds_delete(topic_);
   if (type_) {
     ddsi_sertype_fini(&type_->st);
     delete type_;
@@ -214,11 +303,16 @@ RawWriter::~RawWriter() {
 
 bool RawWriter::write(std::span<const uint8_t> cdr) {
   if (cdr.size() < 4) return false;
-  auto* d = new ByteSerdata;
-  ddsi_serdata_init(&d->c, &type_->st, SDK_DATA);
-  d->data = cdr.data();
+  auto* d = new_serdata(label_, SDK_DATA);
+  if (owns_bytes_) {
+    // The writer keeps this serdata (its history): it must own its bytes.
+    d->owned.assign(cdr.begin(), cdr.end());
+    d->data = d->owned.data();
+  } else {
+    // dds_writecdr consumes our reference; the conversion copies the bytes before it returns.
+    d->data = cdr.data();
+  }
   d->size = static_cast<uint32_t>(cdr.size());
-  // dds_writecdr consumes our reference; the conversion copies the bytes before it returns.
   return dds_writecdr(writer_, &d->c) == DDS_RETCODE_OK;
 }
 

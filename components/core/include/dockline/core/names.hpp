@@ -22,7 +22,8 @@ std::string to_dds_topic(std::string_view ros_name);
 std::string from_dds_topic(std::string_view dds_name);
 // A topic as a user may name it, DDS or ROS style: "rt/a/b", "/a/b" or "a/b" -> "/a/b".
 std::string ros_topic_name(std::string_view user_input);
-// "dockline_msgs/msg/Header" <-> "dockline_msgs::msg::dds_::Header_"
+// "dockline_msgs/msg/Header" <-> "dockline_msgs::msg::dds_::Header_" ("pkg/T" is read as
+// "pkg/msg/T"; a name without '/' is returned as it is)
 std::string to_dds_type(std::string_view ros_type);
 std::string from_dds_type(std::string_view dds_type);
 

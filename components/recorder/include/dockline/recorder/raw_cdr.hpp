@@ -72,6 +72,11 @@ class PublicationWatch {
 class RawWriter {
  public:
   RawWriter(const std::string& ros_topic, const dds_topic_descriptor_t* desc, const QosSpec& qos);
+  // A topic whose type dockline does not know (a ROS 2 type from a bag): the samples go out
+  // as the bytes given, under the DDS type name `dds_type` ("std_msgs::msg::dds_::String_"),
+  // unchecked and without XTypes type information, so readers match the writer by that
+  // name (as ROS 2's rmw_cyclonedds readers do).
+  RawWriter(const std::string& ros_topic, const std::string& dds_type, const QosSpec& qos);
   ~RawWriter();
   RawWriter(const RawWriter&) = delete;
   RawWriter& operator=(const RawWriter&) = delete;
@@ -84,9 +89,11 @@ class RawWriter {
   bool wait_for_readers(uint32_t n, double timeout_s) const;
 
  private:
-  dds_entity_t writer_ = 0;
+  dds_entity_t writer_ = 0, topic_ = 0;  // topic_: only for a type dockline does not know
   struct RawType;
   RawType* type_ = nullptr;
+  const ddsi_sertype* label_ = nullptr;  // the type our serdata carry
+  bool owns_bytes_ = false;
 };
 
 }  // namespace dockline::recorder
