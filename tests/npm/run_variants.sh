@@ -17,3 +17,7 @@ node "$here/write_variants.mjs" "$2" || exit 1
 node "$here/write_ros2_bag.mjs" "$2/ros2.mcap" "$2/ros2.json" || exit 1
 node "$here/write_omgidl_bag.mjs" "$2/omgidl.mcap" "$2/omgidl.json" || exit 1
 DOCKLINE_NPM_VARIANTS="$2" "$1" "[.npm_variants],[.npm_ros2]" || exit 1
+# And the other way: dockline's attachments and metadata (written, and after bag recover)
+# through @mcap/core's summary indexes.
+DOCKLINE_NPM_VARIANTS="$2" "$1" "[recover]" || exit 1
+exec node "$here/read_attachments.mjs" "$2/dockline_attachments.mcap" "$2/dockline_attachments_recovered.mcap"

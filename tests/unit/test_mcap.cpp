@@ -594,3 +594,68 @@ TEST_CASE("a bag of split files opens as one: joined channels, added counts, mes
   e.write("metadata.yaml", "a: [\n");
   CHECK(error_of(e.path()).find(e.path() + "/metadata.yaml:") == 0);
 }
+
+TEST_CASE("attachments and metadata are written, indexed and carried through recovery", "[mcap][recover]") {
+  TempDir d;
+  const std::string path = d.path() + "/att.mcap";
+  const std::string calib = "camera_matrix: [1, 0, 0]\n";
+  {
+    WriterOptions o;
+    o.compression = Compression::Zstd;
+    o.chunk_size = 1024;
+    Writer w(path, o);
+    uint16_t sid = w.add_schema("S", "jsonschema", "{}");
+    uint16_t ch = w.add_channel(sid, "/t", "json");
+    std::vector<uint8_t> msg(300, 'x');
+    for (uint32_t i = 0; i < 10; ++i) w.write(ch, i, 1000 + i, 1000 + i, msg);
+    w.add_attachment("calibration.yaml", "application/yaml", 1005, 999, std::span(reinterpret_cast<const uint8_t*>(calib.data()), calib.size()));
+    w.add_metadata("mission", {{"scenario", "default.yaml"}, {"seed", "12"}});
+    for (uint32_t i = 10; i < 20; ++i) w.write(ch, i, 1000 + i, 1000 + i, msg);
+    w.close();
+  }
+  auto check = [&](const std::string& file, bool summary) {
+    Reader r(file);
+    CHECK(r.has_summary() == summary);
+    REQUIRE(r.attachments().size() == 1);
+    const auto& a = r.attachments()[0];
+    CHECK(a.name == "calibration.yaml");
+    CHECK(a.media_type == "application/yaml");
+    CHECK(a.log_time == 1005);
+    CHECK(a.create_time == 999);
+    auto data = r.attachment_data(a);  // CRC-checked
+    CHECK(std::string(reinterpret_cast<const char*>(data.data()), data.size()) == calib);
+    REQUIRE(r.metadata().size() == 1);
+    CHECK(r.metadata()[0].name == "mission");
+    CHECK(r.metadata()[0].metadata.at("seed") == "12");
+    CHECK(r.statistics().attachment_count == 1);
+    CHECK(r.statistics().metadata_count == 1);
+    CHECK(r.statistics().message_count == 20);
+    // The index points at the record itself: an Attachment opcode at its offset.
+    std::string bytes = slurp(file);
+    CHECK(static_cast<uint8_t>(bytes.at(a.offset)) == 0x09);
+    CHECK(static_cast<uint8_t>(bytes.at(r.metadata()[0].offset)) == 0x0C);
+  };
+  check(path, true);
+  // Cut off before the summary (a recorder killed after the attachment): recovery carries
+  // the attachment and the metadata into the rebuilt file.
+  std::string bytes = slurp(path);
+  Reader full(path);
+  spit(d.path() + "/cut.mcap", bytes.substr(0, full.chunks().back().offset + full.chunks().back().length));
+  auto res = recover(d.path() + "/cut.mcap", d.path() + "/rec.mcap");
+  CHECK(res.attachments == 1);
+  CHECK(res.metadata == 1);
+  CHECK(res.messages == 20);
+  check(d.path() + "/rec.mcap", true);
+  // For tests/npm/run_variants.sh: @mcap/core reads these through their summary indexes.
+  if (const char* keep = std::getenv("DOCKLINE_NPM_VARIANTS")) {
+    spit(std::string(keep) + "/dockline_attachments.mcap", bytes);
+    spit(std::string(keep) + "/dockline_attachments_recovered.mcap", slurp(d.path() + "/rec.mcap"));
+  }
+  // A damaged attachment ends the recovery there, named.
+  std::string bad = bytes;
+  bad[full.attachments()[0].offset + full.attachments()[0].length - 8] ^= 0x20;  // a byte of the data
+  spit(d.path() + "/badatt.mcap", bad.substr(0, full.chunks().back().offset + full.chunks().back().length));
+  auto res2 = recover(d.path() + "/badatt.mcap", d.path() + "/rec2.mcap");
+  CHECK(res2.attachments == 0);
+  CHECK(res2.stopped_because.find("attachment 'calibration.yaml': CRC mismatch") != std::string::npos);
+}

@@ -361,8 +361,9 @@ int cmd_bag(Args a) {
       throw Error("recover: output " + dst + " is the input file");
     auto res = mcap::recover(in, dst);
     if (!res.stopped_because.empty()) std::printf("stopped at: %s\n", res.stopped_because.c_str());
-    std::printf("recovered chunks=%llu messages=%llu valid_bytes=%llu of %llu into %s\n", (unsigned long long)res.chunks,
-                (unsigned long long)res.messages, (unsigned long long)res.valid_until,
+    std::printf("recovered chunks=%llu messages=%llu attachments=%llu metadata=%llu valid_bytes=%llu of %llu into %s\n",
+                (unsigned long long)res.chunks, (unsigned long long)res.messages, (unsigned long long)res.attachments,
+                (unsigned long long)res.metadata, (unsigned long long)res.valid_until,
                 (unsigned long long)std::filesystem::file_size(in), dst.c_str());
     return 0;
   }

@@ -88,6 +88,37 @@ Schema parse_schema(Cursor c) {
   return s;
 }
 
+// An Attachment record's fields (`base`: where the record's offsets count from); `data`
+// and `crc_ok` for the bytes, when asked for.
+AttachmentInfo parse_attachment_record(const std::string& path, const uint8_t* base, const RecordRef& r,
+                                       std::span<const uint8_t>* data = nullptr, bool* crc_ok = nullptr) {
+  Cursor b(path, base, r.body, r.body + r.body_len);
+  AttachmentInfo a;
+  a.log_time = b.u64("attachment log time");
+  a.create_time = b.u64("attachment create time");
+  a.name = b.str("attachment name");
+  a.media_type = b.str("attachment media type");
+  a.data_size = b.u64("attachment data size");
+  const uint8_t* bytes = b.take(a.data_size, "attachment data");
+  const uint64_t crc_to = b.pos();  // the CRC covers every field before it
+  const uint32_t crc = b.u32("attachment crc");
+  a.offset = r.start;
+  a.length = kRecordPrefix + r.body_len;
+  if (data) *data = {bytes, a.data_size};
+  if (crc_ok) *crc_ok = crc == 0 || crc32(0, base + r.body, crc_to - r.body) == crc;
+  return a;
+}
+
+MetadataInfo parse_metadata_record(const std::string& path, const uint8_t* base, const RecordRef& r) {
+  Cursor b(path, base, r.body, r.body + r.body_len);
+  MetadataInfo m;
+  m.name = b.str("metadata name");
+  m.metadata = b.map("metadata");
+  m.offset = r.start;
+  m.length = kRecordPrefix + r.body_len;
+  return m;
+}
+
 Channel parse_channel(Cursor c) {
   Channel ch;
   ch.id = c.u16("channel id");
@@ -252,34 +283,10 @@ struct Reader::Impl {
     return RecordRef{op, off, off + kRecordPrefix, body_len};
   }
 
-  // An Attachment record's fields; `data` and `crc_ok` for the bytes, when asked for.
   AttachmentInfo parse_attachment(const RecordRef& r, std::span<const uint8_t>* data = nullptr, bool* crc_ok = nullptr) const {
-    Cursor b(path, map.data(), r.body, r.body + r.body_len);
-    AttachmentInfo a;
-    a.log_time = b.u64("attachment log time");
-    a.create_time = b.u64("attachment create time");
-    a.name = b.str("attachment name");
-    a.media_type = b.str("attachment media type");
-    a.data_size = b.u64("attachment data size");
-    const uint8_t* bytes = b.take(a.data_size, "attachment data");
-    const uint64_t crc_to = b.pos();  // the CRC covers every field before it
-    const uint32_t crc = b.u32("attachment crc");
-    a.offset = r.start;
-    a.length = kRecordPrefix + r.body_len;
-    if (data) *data = {bytes, a.data_size};
-    if (crc_ok) *crc_ok = crc == 0 || crc32(0, map.data() + r.body, crc_to - r.body) == crc;
-    return a;
+    return parse_attachment_record(path, map.data(), r, data, crc_ok);
   }
-
-  MetadataInfo parse_metadata(const RecordRef& r) const {
-    Cursor b(path, map.data(), r.body, r.body + r.body_len);
-    MetadataInfo m;
-    m.name = b.str("metadata name");
-    m.metadata = b.map("metadata");
-    m.offset = r.start;
-    m.length = kRecordPrefix + r.body_len;
-    return m;
-  }
+  MetadataInfo parse_metadata(const RecordRef& r) const { return parse_metadata_record(path, map.data(), r); }
 
   // Does the summary say all the file holds? Its Statistics count schemas, channels,
   // chunks, attachments and metadata; a file with messages but no chunks keeps them
@@ -567,6 +574,17 @@ RecoverResult recover(const std::string& in, const std::string& out) {
         pending_channels[ch.id] = ch;
       } else if (r.op == kMessage) {
         emit(m.data() + r.body, r.body_len, comp);
+      } else if (r.op == kAttachment) {
+        std::span<const uint8_t> data;
+        bool ok = false;
+        auto a = parse_attachment_record(in, m.data(), r, &data, &ok);
+        if (!ok) throw FormatError(in, start, "attachment '" + a.name + "': CRC mismatch");
+        writer(comp).add_attachment(a.name, a.media_type, a.log_time, a.create_time, data);
+        res.attachments++;
+      } else if (r.op == kMetadata) {
+        auto md = parse_metadata_record(in, m.data(), r);
+        writer(comp).add_metadata(md.name, md.metadata);
+        res.metadata++;
       } else if (r.op == kChunk) {
         auto h = parse_chunk(b);
         if (!comp_known) comp = h.compression, comp_known = true;

@@ -171,6 +171,8 @@ struct Writer::Impl {
   std::vector<ChunkInfo> chunk_infos;
   std::vector<std::map<uint16_t, uint64_t>> chunk_index_offsets;
   std::vector<uint64_t> chunk_index_lengths;
+  std::vector<AttachmentInfo> attachments;
+  std::vector<MetadataInfo> metadata;
 
   // The open chunk: its records uncompressed, and the index of its messages.
   std::vector<uint8_t> chunk;
@@ -351,6 +353,46 @@ void Writer::write(uint16_t channel_id, uint32_t sequence, uint64_t log_time, ui
   if (p.chunk.size() >= p.opts.chunk_size) p.flush_chunk();
 }
 
+void Writer::add_attachment(const std::string& name, const std::string& media_type, uint64_t log_time,
+                            uint64_t create_time, std::span<const uint8_t> data) {
+  auto& p = *p_;
+  if (!is_open()) throw Error(p.path + ": writer is closed");
+  p.flush_chunk();  // attachments live between chunks, never in one
+  std::vector<uint8_t> b;
+  Out o{b};
+  std::size_t at = o.begin_record(kAttachment);
+  o.u64(log_time);
+  o.u64(create_time);
+  o.str(name);
+  o.str(media_type);
+  o.u64(data.size());
+  o.raw(data.data(), data.size());
+  // The CRC covers every field before it: from the log time to the end of the data.
+  // (begin_record returns the offset of the record's length field; the body follows it.)
+  o.u32(static_cast<uint32_t>(crc32(0, b.data() + at + 8, static_cast<uInt>(b.size() - at - 8))));
+  o.end_record(at);
+  AttachmentInfo a{name, media_type, log_time, create_time, data.size(), p.pos, b.size()};
+  p.put(b);
+  p.attachments.push_back(std::move(a));
+  p.stats.attachment_count++;
+}
+
+void Writer::add_metadata(const std::string& name, const std::map<std::string, std::string>& metadata) {
+  auto& p = *p_;
+  if (!is_open()) throw Error(p.path + ": writer is closed");
+  p.flush_chunk();
+  std::vector<uint8_t> b;
+  Out o{b};
+  std::size_t at = o.begin_record(kMetadata);
+  o.str(name);
+  o.map(metadata);
+  o.end_record(at);
+  MetadataInfo m{name, metadata, p.pos, b.size()};
+  p.put(b);
+  p.metadata.push_back(std::move(m));
+  p.stats.metadata_count++;
+}
+
 void Writer::close() {
   auto& p = *p_;
   if (!p.f) return;
@@ -430,6 +472,28 @@ void Writer::close() {
       g.str(c.compression);
       g.u64(c.compressed_size);
       g.u64(c.uncompressed_size);
+      g.end_record(at);
+    }
+  });
+  group(kAttachmentIndex, [&](Out& g) {
+    for (auto& a : p.attachments) {
+      std::size_t at = g.begin_record(kAttachmentIndex);
+      g.u64(a.offset);
+      g.u64(a.length);
+      g.u64(a.log_time);
+      g.u64(a.create_time);
+      g.u64(a.data_size);
+      g.str(a.name);
+      g.str(a.media_type);
+      g.end_record(at);
+    }
+  });
+  group(kMetadataIndex, [&](Out& g) {
+    for (auto& m : p.metadata) {
+      std::size_t at = g.begin_record(kMetadataIndex);
+      g.u64(m.offset);
+      g.u64(m.length);
+      g.str(m.name);
       g.end_record(at);
     }
   });

@@ -104,6 +104,12 @@ class Writer {
   // Times in ns. The payload is copied into the current chunk.
   void write(uint16_t channel_id, uint32_t sequence, uint64_t log_time, uint64_t publish_time,
              std::span<const uint8_t> data);
+  // An Attachment record (a file carried in the recording: a calibration, a launch file)
+  // and a Metadata record (named string pairs), each between chunks (the open chunk is
+  // written first) and indexed in the summary.
+  void add_attachment(const std::string& name, const std::string& media_type, uint64_t log_time, uint64_t create_time,
+                      std::span<const uint8_t> data);
+  void add_metadata(const std::string& name, const std::map<std::string, std::string>& metadata);
   // Writes the open chunk, DataEnd, the summary and the footer. Idempotent.
   void close();
   bool is_open() const;
@@ -210,14 +216,16 @@ class Bag {
 // ---- recovery ------------------------------------------------------------------
 
 struct RecoverResult {
-  uint64_t chunks = 0, messages = 0;
+  uint64_t chunks = 0, messages = 0, attachments = 0, metadata = 0;
   uint64_t valid_until = 0;  // offset of the first byte not recovered (== input size when nothing was lost)
   std::string stopped_because;  // empty when the whole data section was readable
   bool had_summary = false;
 };
 
 // Rewrites `in` into `out` up to its last complete, intact chunk (a file cut off by
-// power loss or kill -9: no summary, partial last chunk), with a full summary. Throws
+// power loss or kill -9: no summary, partial last chunk), with a full summary; attachments
+// and metadata records before that point are carried over (an attachment whose CRC does
+// not match ends the recovery there, as a damaged chunk does). Throws
 // FormatError when `in` is not MCAP at all (bad magic or header).
 RecoverResult recover(const std::string& in, const std::string& out);
 
