@@ -13,6 +13,7 @@ launch:
   - env: {name: CYCLONEDDS_URI, value: "file://$(find dockline)/config/dds/loopback.xml"}
   - container:
       name: camera
+      enclave: /vehicle
       namespace: $(var ns)
       required: true      # a configuration error ends the launch (the driver itself rides out camera losses)
       components:

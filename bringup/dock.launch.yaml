@@ -16,6 +16,7 @@ launch:
   - env: {name: CYCLONEDDS_URI, value: $(var dds)}
   - container:
       name: dock
+      enclave: /dock
       namespace: $(var ns)
       sim_time: $(var sim_time)
       # Restarted after a crash; a configuration error (exit 3) runs out of restarts and,

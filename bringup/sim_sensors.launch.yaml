@@ -10,6 +10,7 @@ launch:
   - env: {name: CYCLONEDDS_URI, value: "file://$(find dockline)/config/dds/loopback.xml"}
   - container:
       name: sim
+      enclave: /world
       namespace: sim
       sim_time: true
       required: true
@@ -19,6 +20,7 @@ launch:
           params: {scenario: $(var scenario), speed: $(var speed), vehicle_ns: $(var vehicle_ns)}
   - container:
       name: sonar
+      enclave: /world
       namespace: $(var vehicle_ns)
       sim_time: true
       respawn: true

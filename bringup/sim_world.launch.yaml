@@ -18,6 +18,7 @@ launch:
   - env: {name: CYCLONEDDS_URI, value: "file://$(find dockline)/config/dds/loopback.xml"}
   - container:
       name: sim
+      enclave: /world
       namespace: sim
       sim_time: true
       required: true
@@ -27,6 +28,7 @@ launch:
           params: {scenario: $(var scenario), speed: $(var speed), vehicle_ns: $(var vehicle_ns), dock_ns: $(var dock_ns), dock_sensors: $(var dock_sensors), lockstep_processes: $(var lockstep_processes)}
   - container:
       name: sim_camera
+      enclave: /world
       namespace: sim
       sim_time: true
       depends_on: [sim]

@@ -15,6 +15,7 @@ launch:
   - env: {name: CYCLONEDDS_URI, value: "file://$(find dockline)/config/dds/loopback.xml"}
   - container:
       name: sonar
+      enclave: /vehicle
       namespace: $(var ns)
       required: true      # a configuration error ends the launch (the driver itself rides out sonar losses)
       components:

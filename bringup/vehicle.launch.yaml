@@ -32,6 +32,7 @@ launch:
   - arg: {name: autostart, default: "false", description: "start the docking mission without a START command"}
   - container:
       name: sonar
+      enclave: /vehicle
       namespace: $(var vehicle_ns)
       sim_time: $(var sim_time)
       respawn: true
@@ -44,6 +45,7 @@ launch:
         - {type: sonar_detector::SonarDetector, name: sonar_detector, params_file: $(var vehicle_config)}
   - container:
       name: camera
+      enclave: /vehicle
       namespace: $(var vehicle_ns)
       sim_time: $(var sim_time)
       respawn: true
@@ -57,6 +59,7 @@ launch:
         - {type: camera_detector::CameraDetector, name: camera_detector, params: {use_roi: $(var use_roi)}}
   - container:
       name: navigation
+      enclave: /vehicle
       namespace: $(var vehicle_ns)
       sim_time: $(var sim_time)
       respawn: true
@@ -71,6 +74,7 @@ launch:
           params: {last_known_dock: $(var last_known_dock), autostart: $(var autostart)}
   - container:
       name: safety
+      enclave: /vehicle
       namespace: $(var vehicle_ns)
       sim_time: $(var sim_time)
       respawn: true

@@ -112,6 +112,8 @@ set(_domain ${_npm_domain})
 add_test(NAME int_record_npm
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/npm/run_check.sh $<TARGET_FILE:int_record> ${CMAKE_CURRENT_BINARY_DIR}/npm-check)
 set_tests_properties(int_record_npm PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT "ROS_DOMAIN_ID=${_npm_domain}")
+# --- DDS Security ---
+dockline_test(int_security integration/test_security.cpp)
 # --- Foxglove ---
 dockline_test(unit_foxglove unit/test_foxglove.cpp)
 target_link_libraries(unit_foxglove PRIVATE dockline_foxglove dockline_introspection dockline_recorder)

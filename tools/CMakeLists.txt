@@ -18,6 +18,7 @@ add_executable(dockline
   cli/plot_trajectory.cpp
   cli/cmd_plot.cpp
   cli/cmd_record.cpp
+  cli/cmd_security.cpp
   cli/topic_pub.cpp
   cli/eval_winch.cpp
 )

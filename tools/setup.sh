@@ -8,7 +8,7 @@ PACKAGES=(
   cyclonedds-dev cyclonedds-tools
   libopencv-dev libopencv-contrib-dev libeigen3-dev libyaml-cpp-dev libspdlog-dev catch2
   libaravis-dev aravis-tools libusb-1.0-0-dev
-  libzstd-dev liblz4-dev libwebsockets-dev
+  libzstd-dev liblz4-dev libwebsockets-dev openssl
 )
 # Node.js runs the MCAP checks with Foxglove's reference reader (tests/npm); any
 # installed node/npm will do (Debian's or another vendor's), else Debian's.

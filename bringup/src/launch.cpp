@@ -312,7 +312,7 @@ void Parser::parse_process(Scope& s, const YAML::Node& n, ProcessSpec::Kind kind
   const bool container = kind == ProcessSpec::Kind::Container;
   std::set<std::string> keys = {"name",          "env",           "domain_id",   "sim_time",    "respawn",
                                 "respawn_delay", "respawn_max_delay", "respawn_max", "required", "shutdown_timeout",
-                                "depends_on",    "ready"};
+                                "depends_on",    "ready",         "enclave"};
   if (container) keys.insert({"components", "namespace"});
   else keys.insert("cmd");
   std::string what = container ? "container" : "executable";
@@ -331,6 +331,16 @@ void Parser::parse_process(Scope& s, const YAML::Node& n, ProcessSpec::Kind kind
     else
       for (auto it = e.begin(); it != e.end(); ++it)
         if (auto v = subst(s, it->second)) p.env[it->first.Scalar()] = *v;
+  }
+  // The DDS Security enclave whose credentials the process uses when ROS_SECURITY_ENABLE
+  // is set (core/security.hpp): given to it as ROS_SECURITY_ENCLAVE_OVERRIDE.
+  if (auto e = scalar(s, n, "enclave", false, what)) {
+    if (e->empty() || e->front() != '/' || (e->size() > 1 && e->back() == '/') || e->find("..") != std::string::npos ||
+        !check_name(*e).empty())
+      err(s, n["enclave"], what + ": enclave '" + *e + "' is not an absolute name like /dock");
+    else if (p.env.count("ROS_SECURITY_ENCLAVE_OVERRIDE"))
+      err(s, n["enclave"], what + ": give the enclave once, as `enclave:` or in env, not both");
+    else p.env["ROS_SECURITY_ENCLAVE_OVERRIDE"] = *e;
   }
   if (auto d = number(s, n, "domain_id", what, 0, 232)) p.domain_id = static_cast<int>(*d);
   if (auto b = boolean(s, n, "sim_time", what)) p.sim_time = *b;

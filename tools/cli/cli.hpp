@@ -56,6 +56,7 @@ int cmd_record(Args a);    // cmd_record.cpp: record
 int cmd_bag(Args a);       // cmd_record.cpp: bag info|recover
 int cmd_play(Args a);      // cmd_record.cpp: play
 int cmd_foxglove_bridge(Args a);  // cmd_record.cpp: foxglove-bridge
+int cmd_security(Args a);  // cmd_security.cpp: security create_keystore|create_enclave
 int cmd_plot(Args a);      // cmd_plot.cpp: plot trajectory|sonar|camera|heave
 
 // Sub-commands implemented in their own files.

@@ -66,6 +66,11 @@ recording
   foxglove-bridge [TOPIC ...] [--address A] [--port P] [--client-queue MB] [--no-foxglove-channels]
                                      serve topics live to Foxglove (WebSocket, foxglove.websocket.v1)
 
+security (DDS Security, SROS2's keystore layout; ROS_SECURITY_ENABLE, _STRATEGY, _KEYSTORE, _ENCLAVE_OVERRIDE)
+  security create_keystore DIR [--policy F]   CA, governance and every enclave of the policy (config/security/policy.yaml)
+  security create_enclave DIR NAME [--policy F]
+                                     one more enclave (key, certificate, signed permissions)
+
 evaluation (last line: key=value pairs)
   eval perception [--scenario F] [--seed N] [--start M] [--speed MPS]
                                      detectors and fusion on a straight approach vs ground truth
@@ -171,6 +176,7 @@ int main(int argc, char** argv) {
     else if (cmd == "bag") rc = cmd_bag(Args(a));
     else if (cmd == "play") rc = cmd_play(Args(a));
     else if (cmd == "foxglove-bridge") rc = cmd_foxglove_bridge(Args(a));
+    else if (cmd == "security") rc = cmd_security(Args(a));
     else if (cmd == "plot") rc = cmd_plot(Args(a));
     else {
       std::fprintf(stderr, "dockline: unknown command '%s'\n\n%s", cmd.c_str(), kUsage);

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <stdexcept>
@@ -11,6 +12,7 @@
 #include "dockline/core/names.hpp"
 #include "dockline/core/pubsub.hpp"
 #include "dockline/core/runtime_topics.hpp"
+#include "dockline/core/security.hpp"
 
 namespace dockline {
 
@@ -79,7 +81,26 @@ Runtime::Runtime(const RuntimeOptions& opts) : opts_(opts) {
   pid_ = static_cast<int>(getpid());
   clock_ = std::make_unique<Clock>(opts_.clock);
   bus_ = std::make_unique<IntraBus>();
-  participant_ = dds_create_participant(static_cast<dds_domainid_t>(domain_), nullptr, nullptr);
+  // DDS Security from the environment (ROS_SECURITY_*; security.hpp).
+  const auto sec = security::from_environment();
+  dds_qos_t* pq = dds_create_qos();
+  if (sec.enabled) {
+    if (auto why = security::apply(sec, pq)) {
+      dds_delete_qos(pq);
+      if (sec.enforce) throw Error("DDS Security (ROS_SECURITY_STRATEGY=Enforce): " + *why);
+      std::fprintf(stderr, "warning: DDS Security is enabled but not in effect (Permissive): %s\n", why->c_str());
+      pq = dds_create_qos();
+    } else {
+      secure_enclave_ = sec.enclave;
+    }
+  }
+  participant_ = dds_create_participant(static_cast<dds_domainid_t>(domain_), pq, nullptr);
+  dds_delete_qos(pq);
+  if (participant_ < 0 && !secure_enclave_.empty())
+    throw Error("cannot create the DDS participant on domain " + std::to_string(domain_) + " with the credentials of enclave " +
+                secure_enclave_ + " (" + sec.enclave_dir + "): " + dds_strretcode(participant_) +
+                ". Cyclone refuses a certificate or a signed document it cannot verify (wrong CA, expired, "
+                "a permissions file whose subject is not the certificate's); its log says which");
   if (participant_ < 0) throw Error(participant_error_hint(domain_, participant_));
 }
 

@@ -33,6 +33,8 @@ class Runtime {
 
   dds_entity_t participant() const { return participant_; }
   int domain_id() const { return domain_; }
+  // The enclave whose credentials this participant uses (DDS Security on), else empty.
+  const std::string& secure_enclave() const { return secure_enclave_; }
   const std::string& process_name() const { return opts_.process_name; }
   const std::string& host() const { return host_; }
   int pid() const { return pid_; }
@@ -50,6 +52,7 @@ class Runtime {
   RuntimeOptions opts_;
   int domain_ = 0;
   dds_entity_t participant_ = 0;
+  std::string secure_enclave_;
   std::string host_;
   int pid_ = 0;
   std::unique_ptr<Clock> clock_;
