@@ -366,3 +366,29 @@ TEST_CASE("a fault run is docked, safe or unsafe: the software's account with th
   // A hard contact is never safe, docked or not.
   CHECK(fault_outcome("docked", "RECOVERED", "ok", false, 0.4, 1).outcome == "unsafe");
 }
+
+// The whole SIL under DDS Security (Enforce): the world, the vehicle's and the dock's
+// processes each with the enclave its launch file names, this test's mission runner as
+// the operator, all from the environment alone (a keystore made by `dockline security`).
+TEST_CASE("with DDS Security enforced on every process the short mission docks", "[mission][sil][security]") {
+  CameraLock lock;
+  TempDir d;
+  const std::string ks = d.path() + "/keystore", report = d.path() + "/report";
+  Child mk({dockline_bin(), "security", "create_keystore", ks});
+  REQUIRE(mk.wait_exit(60) == 0);
+  Child c({dockline_bin(), "mission", "run", "--scenario", source_dir() + "/tests/data/mission_short.yaml", "--report",
+           report, "--timeout", "600"},
+          {"ROS_SECURITY_ENABLE=true", "ROS_SECURITY_STRATEGY=Enforce", "ROS_SECURITY_KEYSTORE=" + ks,
+           "ROS_SECURITY_ENCLAVE_OVERRIDE=/operator"});
+  const auto exit_code = c.wait_exit(700);
+  INFO(c.output());
+  REQUIRE(exit_code == 0);
+  auto kv = values_of(last_line_starting(c.output(), "mission result="));
+  CHECK(kv["result"] == "docked");
+  // Every process ran secured, in its own enclave.
+  std::ifstream lf(report + "/launch.log");
+  std::string launch((std::istreambuf_iterator<char>(lf)), std::istreambuf_iterator<char>());
+  for (const char* e : {"/world", "/vehicle", "/dock"})
+    CHECK(launch.find(std::string("DDS Security: enclave ") + e + " (") != std::string::npos);
+  CHECK(c.output().find("DDS Security: enclave /operator") != std::string::npos);
+}

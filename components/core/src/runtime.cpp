@@ -92,6 +92,8 @@ Runtime::Runtime(const RuntimeOptions& opts) : opts_(opts) {
       pq = dds_create_qos();
     } else {
       secure_enclave_ = sec.enclave;
+      std::fprintf(stderr, "DDS Security: enclave %s (%s)%s\n", sec.enclave.c_str(), sec.enclave_dir.c_str(),
+                   sec.enforce ? ", enforced" : "");
     }
   }
   participant_ = dds_create_participant(static_cast<dds_domainid_t>(domain_), pq, nullptr);
