@@ -6,6 +6,7 @@
 
 #include <signal.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -128,7 +129,8 @@ TEST_CASE("secured enclaves talk; the vehicle cannot command the winch; without 
   Child intruder({dockline_bin(), "topic", "pub", topic, "{target_depth: 9.0, client: intruder}", "--type", "WinchCommand",
                   "-n", "5", "--rate", "5", "--wait", "2"},
                  insecure());
-  CHECK(intruder.wait_exit(30) == 0);
+  CHECK(intruder.wait_exit(30) == 1);
+  CHECK(intruder.output().find("no reader matched: the 5 sample(s) reached no one") != std::string::npos);
   const std::size_t before = dock2.output().size();
   REQUIRE(wait_until([&] { return dock2.output().find("operator2", before) != std::string::npos; }, 20));
   op2.signal(SIGINT);
@@ -237,4 +239,33 @@ TEST_CASE("with one CA for identities and permissions (SROS2's layout) Cyclone 0
   CHECK_FALSE(vehicle_commands_winch(ks));  // honest permissions: refused
   forge_vehicle_permissions(ks);
   CHECK(vehicle_commands_winch(ks));  // the forgery passes: the vulnerability, on this Cyclone
+}
+
+// The operator's link loses a fifth of its packets (Cyclone's own loss injection, as the
+// kernel here has no netem): its reliable winch commands all reach the secured dock. With
+// the link gone altogether the operator is told that nothing arrived.
+TEST_CASE("with 20 % packet loss on the operator's link every winch command reaches the dock", "[security][faults]") {
+  TempDir d;
+  const std::string ks = make_keystore(d);
+  const std::string topic = "/dock/winch/command";
+  Child dock({dockline_bin(), "topic", "echo", topic, "-n", "40", "--json", "--wait", "60"}, secure(ks, "/dock"));
+  auto env = secure(ks, "/operator");
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  REQUIRE(uri);
+  env.push_back(std::string("CYCLONEDDS_URI=") + uri + ",<Internal><Test><XmitLossiness>200</XmitLossiness></Test></Internal>");
+  Child op({dockline_bin(), "topic", "pub", topic, "{target_depth: 3.0, client: lossy}", "--type", "WinchCommand", "--rate",
+            "20", "-n", "40", "--wait", "30"},
+           env);
+  CHECK(op.wait_exit(90) == 0);
+  CHECK(op.output().find("published 40") != std::string::npos);
+  REQUIRE(dock.wait_exit(60) == 0);
+  std::size_t n = 0;
+  for (std::size_t at = 0; (at = dock.output().find("\"client\":\"lossy\"", at)) != std::string::npos; ++at) ++n;
+  CHECK(n == 40);
+  env.back() = std::string("CYCLONEDDS_URI=") + uri + ",<Internal><Test><XmitLossiness>1000</XmitLossiness></Test></Internal>";
+  Child cut({dockline_bin(), "topic", "pub", topic, "{target_depth: 3.0, client: cut}", "--type", "WinchCommand", "--once",
+             "--wait", "3"},
+            env);
+  CHECK(cut.wait_exit(60) == 1);
+  CHECK(cut.output().find("no reader matched: the 1 sample(s) reached no one") != std::string::npos);
 }

@@ -240,9 +240,20 @@ int cmd_topic(Args a) {
       next += std::chrono::nanoseconds(static_cast<int64_t>(1e9 / rate));
       while (!g_stop && std::chrono::steady_clock::now() < next) std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
-    // Reliable samples are delivered before the writer goes.
-    dds_wait_for_acks(w.writer(), DDS_SECS(2));
+    // Reliable samples are delivered before the writer goes, or we say they were not: on
+    // a lossy link a command that no reader acknowledged is a failure, not "published".
+    const dds_return_t acked = dds_wait_for_acks(w.writer(), DDS_SECS(5));
     std::printf("published %ld\n", sent);
+    if (w.matched_readers() == 0) {
+      // Nothing matched (no subscriber, or a link that is down): say so, as a failure.
+      std::fprintf(stderr, "topic pub: %s: no reader matched: the %ld sample(s) reached no one\n", topic.c_str(), sent);
+      return 1;
+    }
+    if (acked == DDS_RETCODE_TIMEOUT) {
+      std::fprintf(stderr, "topic pub: %s: not every sample was acknowledged by the %u matched reader(s) within 5 s\n",
+                   topic.c_str(), w.matched_readers());
+      return 1;
+    }
     return 0;
   }
   if (sub == "hz") {
