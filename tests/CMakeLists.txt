@@ -37,7 +37,9 @@ function(dockline_test name)
     math(EXPR _t "${ARG_TIMEOUT} * ${DOCKLINE_TEST_TIMEOUT_SCALE}")
     list(APPEND _props TIMEOUT ${_t})
   endif()
-  catch_discover_tests(${name} PROPERTIES ${_props} TEST_PREFIX "${name}:")
+  # -w NoTests: a case whose name the filter does not match (a ';' in it splits the CMake
+  # list) fails instead of passing with nothing run.
+  catch_discover_tests(${name} PROPERTIES ${_props} TEST_PREFIX "${name}:" EXTRA_ARGS -w NoTests)
 endfunction()
 
 dockline_test(unit_names_qos unit/test_names_qos.cpp)

@@ -74,7 +74,7 @@ TEST_CASE("create_keystore lays out a keystore as ros2 security does, create_enc
         std::string::npos);
 }
 
-TEST_CASE("secured enclaves talk; the vehicle cannot command the winch; without credentials nothing is seen",
+TEST_CASE("secured enclaves talk, the vehicle cannot command the winch and without credentials nothing is seen",
           "[security]") {
   TempDir d;
   const std::string ks = make_keystore(d);
@@ -142,7 +142,7 @@ TEST_CASE("secured enclaves talk; the vehicle cannot command the winch; without 
   CHECK(dock2.output().find("intruder") == std::string::npos);
 }
 
-TEST_CASE("Enforce refuses to start without the enclave's credentials; Permissive warns and runs", "[security]") {
+TEST_CASE("Enforce refuses to start without the enclave's credentials and Permissive warns and runs", "[security]") {
   TempDir d;
   const std::string ks = make_keystore(d);
   Child enforce({dockline_bin(), "topic", "list"}, secure(ks, "/nobody"));
