@@ -244,8 +244,11 @@ int cmd_topic(Args a) {
     // a lossy link a command that no reader acknowledged is a failure, not "published".
     const dds_return_t acked = dds_wait_for_acks(w.writer(), DDS_SECS(5));
     std::printf("published %ld\n", sent);
-    if (w.matched_readers() == 0) {
-      // Nothing matched (no subscriber, or a link that is down): say so, as a failure.
+    dds_publication_matched_status_t ms{};
+    dds_get_publication_matched_status(w.writer(), &ms);
+    if (ms.total_count == 0) {
+      // No reader matched at any time (no subscriber, or a link that is down): say so, as a
+      // failure. (A reader that matched and has gone since, having taken its samples, is fine.)
       std::fprintf(stderr, "topic pub: %s: no reader matched: the %ld sample(s) reached no one\n", topic.c_str(), sent);
       return 1;
     }
