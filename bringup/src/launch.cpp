@@ -1,6 +1,7 @@
 #include "dockline/bringup/launch.hpp"
 
 #include "dockline/base/yaml_file.hpp"
+#include "dockline/core/security.hpp"
 
 #include <unistd.h>
 
@@ -335,9 +336,8 @@ void Parser::parse_process(Scope& s, const YAML::Node& n, ProcessSpec::Kind kind
   // The DDS Security enclave whose credentials the process uses when ROS_SECURITY_ENABLE
   // is set (core/security.hpp): given to it as ROS_SECURITY_ENCLAVE_OVERRIDE.
   if (auto e = scalar(s, n, "enclave", false, what)) {
-    if (e->empty() || e->front() != '/' || (e->size() > 1 && e->back() == '/') || e->find("..") != std::string::npos ||
-        !check_name(*e).empty())
-      err(s, n["enclave"], what + ": enclave '" + *e + "' is not an absolute name like /dock");
+    if (auto why = security::enclave_error(*e); !why.empty())
+      err(s, n["enclave"], what + ": enclave '" + *e + "': " + why);
     else if (p.env.count("ROS_SECURITY_ENCLAVE_OVERRIDE"))
       err(s, n["enclave"], what + ": give the enclave once, as `enclave:` or in env, not both");
     else p.env["ROS_SECURITY_ENCLAVE_OVERRIDE"] = *e;

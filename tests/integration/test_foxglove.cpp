@@ -79,6 +79,15 @@ std::vector<Stored> messages(const mcap::Reader& r, const std::string& topic) {
   return out;
 }
 
+// The URL a `foxglove-bridge --port 0` prints once it listens: ws://127.0.0.1:PORT.
+std::string bridge_url(Child& bridge) {
+  auto line = bridge.wait_for("foxglove bridge on ws://127.0.0.1:", 30);
+  REQUIRE(line);
+  std::smatch mt;
+  REQUIRE(std::regex_search(*line, mt, std::regex("(ws://127\\.0\\.0\\.1:[0-9]+) ")));
+  return mt[1];
+}
+
 }  // namespace
 
 TEST_CASE("record --foxglove writes each frame, ping and pose also in Foxglove's schemas", "[foxglove][record]") {
@@ -149,11 +158,7 @@ TEST_CASE("record --foxglove writes each frame, ping and pose also in Foxglove's
 
 TEST_CASE("the bridge says which address and port it cannot listen on", "[foxglove]") {
   Child first({dockline_bin(), "foxglove-bridge", "--port", "0"});
-  auto line = first.wait_for("foxglove bridge on ws://127.0.0.1:", 20);
-  REQUIRE(line);
-  std::smatch mt;
-  REQUIRE(std::regex_search(*line, mt, std::regex(":([0-9]+) ")));
-  std::string port = mt[1];
+  const std::string port = bridge_url(first).substr(std::string("ws://127.0.0.1:").size());
   Child second({dockline_bin(), "foxglove-bridge", "--port", port});
   CHECK(second.wait_exit(20) == 2);
   CHECK(second.output().find("cannot listen on 127.0.0.1:" + port) != std::string::npos);
@@ -178,11 +183,7 @@ TEST_CASE("a SIL through the Foxglove bridge and in a Foxglove recording", "[.np
              "dock_depth:=2.8", "last_known_dock:=[2.0, -2.2, 2.8]"},
             product_plugin_env());
   Child bridge({dockline_bin(), "foxglove-bridge", "--port", "0"});
-  auto line = bridge.wait_for("foxglove bridge on ws://127.0.0.1:", 30);
-  REQUIRE(line);
-  std::smatch mt;
-  REQUIRE(std::regex_search(*line, mt, std::regex("(ws://127\\.0\\.0\\.1:[0-9]+)")));
-  std::string url = mt[1];
+  const std::string url = bridge_url(bridge);
   const std::string v = "/" + vns;
   Child rec({dockline_bin(), "record", "-o", file, "--foxglove", v + "/camera/image", v + "/sonar/image", v + "/nav/state",
              v + "/dock/estimate", v + "/guidance/state"});

@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include "dockline/core/names.hpp"
+#include "dockline/core/security.hpp"
 #include "dockline/core/qos.hpp"
 
 using namespace dockline;
@@ -101,4 +102,16 @@ TEST_CASE("profile names parse back", "[qos]") {
   }
   QosProfile out;
   CHECK_FALSE(parse_profile("fast", &out));
+}
+
+TEST_CASE("enclave names are absolute ROS names, the root included", "[names][security]") {
+  using dockline::security::enclave_error;
+  CHECK(enclave_error("/dock").empty());
+  CHECK(enclave_error("/vehicle/camera").empty());
+  CHECK(enclave_error("/").empty());
+  CHECK(enclave_error("dock").find("absolute") != std::string::npos);
+  CHECK(enclave_error("").find("absolute") != std::string::npos);
+  CHECK(enclave_error("/dock/").find("'/'") != std::string::npos);
+  CHECK(enclave_error("/a/../b").find("..") != std::string::npos);
+  CHECK_FALSE(enclave_error("/a b").empty());
 }

@@ -27,7 +27,7 @@
 #include "dockline/base/error.hpp"
 #include "dockline/base/yaml_file.hpp"
 #include "dockline/bringup/spawn.hpp"
-#include "dockline/core/names.hpp"
+#include "dockline/core/security.hpp"
 
 namespace dockline::cli {
 
@@ -134,11 +134,16 @@ std::vector<std::string> topic_list(const YAML::Node& n, const std::string& wher
   return out;
 }
 
-// The policy's grants for `enclave` (common included); throws naming the file and what.
-Grants grants_for(const std::string& policy, const std::string& enclave) {
+// A policy file, read once; throws naming the file when it has no `enclaves:` map.
+YAML::Node load_policy(const std::string& policy) {
   YAML::Node root = load_yaml_file(policy, "security policy");
   if (!root.IsMap() || !root["enclaves"] || !root["enclaves"].IsMap())
     throw Error(policy + ": a security policy needs an `enclaves:` map");
+  return root;
+}
+
+// The policy's grants for `enclave` (common included); throws naming the file and what.
+Grants grants_for(const YAML::Node& root, const std::string& policy, const std::string& enclave) {
   Grants g;
   for (const char* k : {"publish", "subscribe"})
     for (auto& t : topic_list(root["common"] ? root["common"][k] : YAML::Node(), policy + ": common." + k))
@@ -190,18 +195,22 @@ void sign(const fs::path& ks, const fs::path& in, const fs::path& out) {
 }
 
 std::string check_enclave(const std::string& name) {
-  if (name.empty() || name.front() != '/' || name == "/" || name.back() == '/' || name.find("..") != std::string::npos ||
-      !check_name(name).empty())
+  // The root enclave "/" is the keystore's enclaves/ folder itself: not one to create.
+  if (name == "/" || !security::enclave_error(name).empty())
     throw Error("security: '" + name + "' is not an enclave name like /dock or /vehicle/camera");
   return name;
 }
 
-void create_enclave(const fs::path& ks, const std::string& name, const std::string& policy) {
+void require_keystore(const fs::path& ks) {
   for (const char* f : {"public/identity_ca.cert.pem", "private/identity_ca.key.pem", "public/permissions_ca.cert.pem",
                         "private/permissions_ca.key.pem"})
     if (!fs::exists(ks / f))
       throw Error("security: " + ks.string() + " is not a keystore (no " + f + "): create_keystore first");
-  const Grants g = grants_for(policy, name);  // before anything is written
+}
+
+// An enclave of the keystore `ks` (require_keystore), with `g`, its grants (grants_for),
+// both checked before anything is written.
+void create_enclave(const fs::path& ks, const std::string& name, const Grants& g) {
   const fs::path d = ks / "enclaves" / name.substr(1);
   fs::create_directories(d);
   openssl({"ecparam", "-name", "prime256v1", "-genkey", "-noout", "-out", (d / "key.pem").string()}, "make the key of " + name);
@@ -241,12 +250,12 @@ int cmd_security(Args a) {
     const fs::path ks = fs::absolute(a.rest()[0]);
     if (fs::exists(ks / "private/identity_ca.key.pem") || fs::exists(ks / "private/ca.key.pem"))
       throw Error("security: " + ks.string() + " already has a CA; add enclaves with create_enclave");
-    YAML::Node root = load_yaml_file(policy, "security policy");
-    if (!root.IsMap() || !root["enclaves"] || !root["enclaves"].IsMap())
-      throw Error(policy + ": a security policy needs an `enclaves:` map");
-    std::vector<std::string> names;
-    for (const auto& kv : root["enclaves"]) names.push_back(check_enclave(kv.first.Scalar()));
-    for (auto& n : names) (void)grants_for(policy, n);  // every entry checked before the CA is made
+    const YAML::Node root = load_policy(policy);
+    std::vector<std::pair<std::string, Grants>> enclaves;  // every entry checked before the CA is made
+    for (const auto& kv : root["enclaves"]) {
+      const std::string n = check_enclave(kv.first.Scalar());
+      enclaves.emplace_back(n, grants_for(root, policy, n));
+    }
     fs::create_directories(ks / "public");
     fs::create_directories(ks / "private");
     fs::create_directories(ks / "enclaves");
@@ -264,13 +273,16 @@ int cmd_security(Args a) {
     write_text(ks / "enclaves/governance.xml", governance_xml());
     sign(ks, ks / "enclaves/governance.xml", ks / "enclaves/governance.p7s");
     std::printf("keystore %s: identity CA, permissions CA, governance (authenticated, encrypted)\n", ks.c_str());
-    for (auto& n : names) create_enclave(ks, n, policy);
-    std::printf("security keystore=%s enclaves=%zu policy=%s\n", ks.c_str(), names.size(), policy.c_str());
+    for (auto& [n, g] : enclaves) create_enclave(ks, n, g);
+    std::printf("security keystore=%s enclaves=%zu policy=%s\n", ks.c_str(), enclaves.size(), policy.c_str());
     return 0;
   }
   if (sub == "create_enclave") {
     if (a.rest().size() != 2) throw usage();
-    create_enclave(fs::absolute(a.rest()[0]), check_enclave(a.rest()[1]), policy);
+    const fs::path ks = fs::absolute(a.rest()[0]);
+    const std::string name = check_enclave(a.rest()[1]);
+    require_keystore(ks);
+    create_enclave(ks, name, grants_for(load_policy(policy), policy, name));
     return 0;
   }
   throw usage();

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "dockline/base/error.hpp"
+#include "dockline/core/names.hpp"
 
 namespace dockline::security {
 
@@ -25,6 +26,13 @@ bool has_plugins(const fs::path& d) {
 }
 }  // namespace
 
+std::string enclave_error(std::string_view name) {
+  if (name.empty() || name.front() != '/') return "an enclave is an absolute name like /dock";
+  if (name.size() > 1 && name.back() == '/') return "an enclave name does not end in '/'";
+  if (name.find("..") != std::string_view::npos) return "an enclave name has no '..'";
+  return check_name(name);
+}
+
 Settings from_environment() {
   Settings s;
   std::string en = env("ROS_SECURITY_ENABLE");
@@ -35,8 +43,8 @@ Settings from_environment() {
   else throw Error("ROS_SECURITY_STRATEGY='" + strategy + "': expected Enforce or Permissive");
   s.keystore = env("ROS_SECURITY_KEYSTORE");
   if (std::string o = env("ROS_SECURITY_ENCLAVE_OVERRIDE"); !o.empty()) s.enclave = o;
-  if (s.enclave.front() != '/' || s.enclave.find("..") != std::string::npos)
-    throw Error("ROS_SECURITY_ENCLAVE_OVERRIDE='" + s.enclave + "': an enclave is an absolute name like /dock");
+  if (auto why = enclave_error(s.enclave); !why.empty())
+    throw Error("ROS_SECURITY_ENCLAVE_OVERRIDE='" + s.enclave + "': " + why);
   if (!s.keystore.empty()) {
     fs::path d = fs::path(s.keystore) / "enclaves";
     if (s.enclave != "/") d /= s.enclave.substr(1);

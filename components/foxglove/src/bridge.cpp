@@ -37,16 +37,13 @@ std::string status(int level, const std::string& message) {
 }  // namespace
 
 struct Bridge::Impl {
-  struct Source;
   struct Channel {
     uint32_t id = 0;
     std::string topic, schema_name, schema;
-    Source* source = nullptr;
     std::map<ClientId, uint32_t> subs;  // client -> its subscription id
   };
   struct Source : Waitable {
     Impl* impl = nullptr;
-    std::string topic;
     const reflect::TypeInfo* type = nullptr;
     EndpointInfo writer;
     Channel* raw = nullptr;
@@ -109,10 +106,6 @@ struct Bridge::Impl {
     dds_delete(guard);
   }
 
-  bool wanted(const std::string& ros) const {
-    return opts.topics.empty() || std::find(opts.topics.begin(), opts.topics.end(), ros) != opts.topics.end();
-  }
-
   static std::string channel_json(const Channel& c) {
     std::string s = "{\"id\":" + std::to_string(c.id) + ",";
     json_field(s, "topic", c.topic);
@@ -129,13 +122,12 @@ struct Bridge::Impl {
     return s + "]}";
   }
 
-  Channel* add_channel(Source* src, std::string topic, std::string schema_name, std::string schema) {
+  Channel* add_channel(std::string topic, std::string schema_name, std::string schema) {
     auto c = std::make_unique<Channel>();
     c->id = next_channel++;
     c->topic = std::move(topic);
     c->schema_name = std::move(schema_name);
     c->schema = std::move(schema);
-    c->source = src;
     auto* p = c.get();
     channels[p->id] = std::move(c);
     return p;
@@ -148,8 +140,8 @@ struct Bridge::Impl {
     std::vector<ClientId> to;
     {
       std::lock_guard lk(m);
-      for (auto& [ros, w] : recorder::discovered_writers(graph)) {
-        if (!wanted(ros) || sources.count(ros)) continue;
+      for (auto& [ros, w] : recorder::discovered_writers(graph, opts.topics)) {
+        if (sources.count(ros)) continue;
         const auto* type = reflect::find_type(w.type);
         if (!type) {
           if (warned.insert(ros).second) warn(ros + " has type " + w.type + ", which this dockline does not know: not offered");
@@ -157,15 +149,14 @@ struct Bridge::Impl {
         }
         auto s = std::make_unique<Source>();
         s->impl = this;
-        s->topic = ros;
         s->type = type;
         s->writer = w;
-        s->raw = add_channel(s.get(), ros, type->dds_name, type->idl_schema);
+        s->raw = add_channel(ros, type->dds_name, type->idl_schema);
         fresh.push_back(s->raw);
         if (opts.foxglove_channels) s->conv = Converter::make(ros, *type);
         if (s->conv) {
           const auto& d = s->conv->channel();
-          s->fox = add_channel(s.get(), d.topic, d.schema_name, *d.schema_idl);
+          s->fox = add_channel(d.topic, d.schema_name, *d.schema_idl);
           fresh.push_back(s->fox);
         }
         sources[ros] = std::move(s);

@@ -253,32 +253,11 @@ bool WsServer::send_binary(ClientId c, std::span<const uint8_t> head, std::span<
   return !dropped;
 }
 
-void WsServer::close(ClientId c) {
-  {
-    std::lock_guard lk(p_->m);
-    auto it = p_->clients.find(c);
-    if (it == p_->clients.end()) return;
-    it->second.closing = true;
-  }
-  lws_cancel_service(p_->ctx);
-}
-
-uint64_t WsServer::dropped(ClientId c) const {
-  std::lock_guard lk(p_->m);
-  auto it = p_->clients.find(c);
-  return it == p_->clients.end() ? 0 : it->second.dropped;
-}
-
 uint64_t WsServer::dropped_total() const {
   std::lock_guard lk(p_->m);
   uint64_t n = p_->dropped_gone;
   for (auto& [id, c] : p_->clients) n += c.dropped;
   return n;
-}
-
-std::size_t WsServer::clients() const {
-  std::lock_guard lk(p_->m);
-  return p_->clients.size();
 }
 
 }  // namespace dockline::foxglove

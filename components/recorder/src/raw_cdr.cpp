@@ -36,12 +36,14 @@ std::vector<uint8_t> serialize_sample(const dds_topic_descriptor_t* desc, const 
 
 // ---- discovery ----------------------------------------------------------------
 
-std::map<std::string, EndpointInfo> discovered_writers(Graph& g) {
+std::map<std::string, EndpointInfo> discovered_writers(Graph& g, const std::vector<std::string>& only) {
   g.refresh(0);
   std::map<std::string, EndpointInfo> out;
   for (auto& e : g.endpoints()) {
     if (!e.writer || !e.topic.starts_with("rt/")) continue;
-    auto [it, fresh] = out.try_emplace(from_dds_topic(e.topic), e);
+    std::string ros = from_dds_topic(e.topic);
+    if (!only.empty() && std::find(only.begin(), only.end(), ros) == only.end()) continue;
+    auto [it, fresh] = out.try_emplace(std::move(ros), e);
     if (!fresh) {
       it->second.reliable = it->second.reliable && e.reliable;
       it->second.transient_local = it->second.transient_local && e.transient_local;
@@ -246,7 +248,6 @@ uint32_t opaque_hash(const ddsi_sertype* t) {
 
 ddsi_sertype_ops make_opaque_ops() {
   ddsi_sertype_ops o = make_sertype_ops();
-  o.version = ddsi_sertype_v0;
   o.free = opaque_free;
   o.equal = opaque_equal;
   o.hash = opaque_hash;

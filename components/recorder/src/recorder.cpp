@@ -180,15 +180,9 @@ struct Recording::Impl {
     }
   }
 
-  bool wanted(const std::string& ros) const {
-    if (opts.topics.empty()) return true;
-    return std::find(opts.topics.begin(), opts.topics.end(), ros) != opts.topics.end();
-  }
-
   void discover() {
     watch.mark_read();
-    for (auto& [ros, w] : discovered_writers(graph)) {
-      if (!wanted(ros)) continue;
+    for (auto& [ros, w] : discovered_writers(graph, opts.topics)) {
       bool known = false;
       for (auto& t : topics) known |= t->name == ros;
       if (known) continue;

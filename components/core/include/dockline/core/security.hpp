@@ -15,6 +15,7 @@
 
 #include <optional>
 #include <string>
+#include <string_view>
 
 namespace dockline::security {
 
@@ -25,6 +26,10 @@ struct Settings {
   std::string enclave = "/";
   std::string enclave_dir;  // keystore/enclaves/<enclave>
 };
+
+// What is wrong with an enclave name ("" when it is one: absolute, like /dock or /vehicle/
+// camera, or "/" itself, with no trailing '/', no "..", and only the characters of a ROS name).
+std::string enclave_error(std::string_view name);
 
 // Reads the environment; throws dockline::Error for a value it cannot use (a strategy that
 // is neither Enforce nor Permissive, an enclave that is not an absolute name).

@@ -41,12 +41,9 @@ class WsServer {
   int port() const;
   void send_text(ClientId c, std::string text);
   // One binary message: `head` then `body`. False when the client is gone or the message
-  // was dropped (then, or an older one, counts in dropped()).
+  // was dropped (then, or an older one, counts in dropped_total()).
   bool send_binary(ClientId c, std::span<const uint8_t> head, std::span<const uint8_t> body);
-  void close(ClientId c);
-  uint64_t dropped(ClientId c) const;
   uint64_t dropped_total() const;
-  std::size_t clients() const;
 
  private:
   struct Impl;

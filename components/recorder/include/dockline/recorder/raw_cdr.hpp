@@ -48,11 +48,12 @@ class RawReader {
   dds_entity_t reader_ = 0, readcond_ = 0;
 };
 
-// Writers of DDS topics (rt/...) that discovery knows now, by ROS topic name, each topic's
-// as the one writer that a reader matching all of them has to match: reliable only if all
-// are, transient-local only if all are (a transient-local reader does not match a volatile
-// writer); type and QoS text of the first. Refreshes `g`.
-std::map<std::string, EndpointInfo> discovered_writers(Graph& g);
+// Writers of DDS topics (rt/...) that discovery knows now, by ROS topic name (only those
+// in `only`, unless it is empty), each topic's as the one writer that a reader matching all
+// of them has to match: reliable only if all are, transient-local only if all are (a
+// transient-local reader does not match a volatile writer); type and QoS text of the
+// first. Refreshes `g`.
+std::map<std::string, EndpointInfo> discovered_writers(Graph& g, const std::vector<std::string>& only = {});
 
 // Wakes an executor when discovery learns of a writer: attach condition(), call
 // mark_read() in the callback, then look at discovered_writers().
