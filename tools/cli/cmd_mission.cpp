@@ -11,9 +11,11 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cerrno>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -78,6 +80,13 @@ struct MissionOptions {
   std::string sonar = "sim";
   bool hardware_roi = true;  // the camera driver moves the camera's window to fusion's ROI
   std::optional<Fault> fault;  // one fault injected during the run (fault.hpp)
+  // Attach: watch and judge a system that was launched elsewhere (tools/systest.sh: the
+  // world, vehicle and dock in containers of their own) instead of launching it.
+  bool attach = false;
+  // The radio's state by the scenario's comms model (the truth's vehicle depth against
+  // comms.surface_depth): "up" or "down", rewritten on each change, for whoever cuts a
+  // real link (tools/systest.sh cuts the vehicle's WiFi with it). "": not written.
+  std::string radio_file;
 };
 
 }  // namespace
@@ -210,6 +219,9 @@ class MissionWatch {
   double clock_t = 0;
   std::vector<std::pair<double, double>> depth_rows;  // stamp, vehicle depth
   double decided_t = NAN;  // [s] simulated: when the run was decided (mission_decided)
+  // The docking component's true depth (its magnet face) until the latch: how well the
+  // winch held it, whatever happened to the dock computer's links meanwhile.
+  double dock_depth_min = INFINITY, dock_depth_max = -INFINITY;
   std::map<std::string, int> pids;  // component -> the pid of its process (heartbeats)
 
   MissionWatch(Executor& exec, std::string title)
@@ -323,6 +335,10 @@ class MissionWatch {
     const Eigen::Vector3d plate = v - Eigen::Vector3d(0, 0, plate_z);
     const Eigen::Vector3d mag = d + Eigen::Vector3d(0, 0, magnet_z);
     if (!g.latched) approach_offset_ = (plate - mag).head<2>().norm();
+    if (std::isnan(latch_t) && !g.latched) {
+      dock_depth_min = std::min(dock_depth_min, d.z());
+      dock_depth_max = std::max(dock_depth_max, d.z());
+    }
     if (g.latched && std::isnan(latch_t)) {
       latch_t = sim_t;
       final_offset = approach_offset_;
@@ -519,6 +535,32 @@ bool mission_decided(MissionWatch& w, double duration_s, double& latched_since, 
   return false;
 }
 
+// The scenario's radio (comms.surface_depth) as a file that says "up" or "down", replaced
+// atomically on each change (a reader never sees half a word).
+class RadioFile {
+ public:
+  RadioFile(std::string path, double surface_depth) : path_(std::move(path)), surface_(surface_depth) {}
+  void step(double vehicle_depth) {
+    if (path_.empty()) return;
+    const bool up = vehicle_depth < surface_;
+    if (known_ && up == up_) return;
+    known_ = true;
+    up_ = up;
+    const std::string tmp = path_ + ".tmp";
+    {
+      std::ofstream f(tmp);
+      f << (up ? "up" : "down") << "\n";
+      if (!f) throw Error("cannot write " + tmp);
+    }
+    if (std::rename(tmp.c_str(), path_.c_str()) != 0) throw Error("cannot replace " + path_ + ": " + std::strerror(errno));
+  }
+
+ private:
+  std::string path_;
+  double surface_;
+  bool known_ = false, up_ = false;
+};
+
 // Watches the running mission every 100 ms until it is decided, the launch ends by
 // itself, the user interrupts or the wall-time limit passes. Returns the launcher's
 // exit code when it ended by itself.
@@ -531,10 +573,11 @@ std::optional<int> monitor_mission(const MissionOptions& o, const MissionSetup& 
   const double wall_limit = o.timeout_s > 0 ? o.timeout_s : s.sc.duration_s / pace * 3 + 120;
   const bool tty = isatty(2);
   double last_print = -1, latched_since = NAN;
+  RadioFile radio(o.radio_file, s.sc.comms_surface_depth);
   std::optional<int> launcher_exit;
   for (;;) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    if ((launcher_exit = bringup::child_exited(launcher))) break;
+    if (launcher > 0 && (launcher_exit = bringup::child_exited(launcher))) break;
     if (g_interrupted) {
       r.reason = "interrupted";
       break;
@@ -549,6 +592,7 @@ std::optional<int> monitor_mission(const MissionOptions& o, const MissionSetup& 
       break;
     }
     fault.step(w, wall());
+    if (!o.radio_file.empty() && !w.depth_rows.empty()) radio.step(w.depth_rows.back().second);
     if (!o.quiet && wall() - last_print >= (tty ? 0.5 : 5.0)) {
       last_print = wall();
       std::fprintf(stderr, "%s[%-16s] sim %6.1f s  distance to dock %6.2f m  retries %d%s", tty ? "\r" : "",
@@ -567,6 +611,7 @@ struct BeliefAndTruth {
   std::optional<Eigen::Vector3d> estimate, estimate_truth;  // the last valid fused estimate; the truth then
   std::optional<Eigen::Vector3d> nav_error;                 // the vehicle's navigation minus the truth, then
   double latch_t = NAN;                          // [s] simulated, when the truth first showed the latch
+  double dock_depth_min = NAN, dock_depth_max = NAN;  // [m] the component's true depth until the latch
 };
 
 BeliefAndTruth belief_and_truth(const MissionSetup& s) {
@@ -608,6 +653,7 @@ void collect_result(MissionWatch& w, const StartCommand& start, const std::strin
   bt.estimate_truth = w.estimate_truth;
   bt.nav_error = w.nav_error;
   bt.latch_t = w.latch_t;
+  if (std::isfinite(w.dock_depth_min)) bt.dock_depth_min = w.dock_depth_min, bt.dock_depth_max = w.dock_depth_max;
   {
     std::ofstream t(report + "/trajectory.tsv");
     t << "time_s\tnorth_m\teast_m\tdown_m\tyaw_rad\tdock_north_m\tdock_east_m\tdock_down_m\tlatched\tcontact_speed_mps\n";
@@ -657,6 +703,10 @@ std::vector<std::string> report_lines(const MissionResult& r, const MissionSetup
   l.push_back("mission: safety: supervisor at " + r.safety + (r.safety_reason.empty() ? "" : " (" + r.safety_reason + ")") +
               (r.surfaced ? ", believes the vehicle surfaced" : "") + "; the truth has the vehicle at " +
               fmt("%.2f", r.truth_depth_m) + " m depth at the end");
+  if (std::isfinite(bt.dock_depth_min))
+    l.push_back("mission: dock: the component (set to " + fmt("%.2f", s.sc.component_depth) + " m) truly between " +
+                fmt("%.3f", bt.dock_depth_min) + " and " + fmt("%.3f", bt.dock_depth_max) + " m deep " +
+                (std::isfinite(bt.latch_t) ? "until the latch" : "all run"));
   if (!r.fault.empty()) l.push_back("mission: fault: " + r.fault);
   l.push_back("mission: verdict: " + r.result + ": " + r.why);
   return l;
@@ -696,6 +746,8 @@ void write_metrics(const MissionResult& r, const MissionSetup& s, const BeliefAn
   vec("final_estimate_truth", bt.estimate_truth);
   num("final_estimate_error_m", bt.estimate && bt.estimate_truth ? (*bt.estimate - *bt.estimate_truth).norm() : NAN);
   num("final_nav_error_m", bt.nav_error ? bt.nav_error->norm() : NAN);
+  num("dock_depth_min_m", bt.dock_depth_min);
+  num("dock_depth_max_m", bt.dock_depth_max);
   json_string(j, "safety", r.safety);
   json_string(j, "safety_reason", r.safety_reason);
   j << YAML::Key << "surfaced" << YAML::Value << r.surfaced;
@@ -770,7 +822,7 @@ MissionResult run_mission(const MissionOptions& o) {
   MissionWatch watch(exec, "dockline mission: " + s.sc.name + " (seed " + std::to_string(s.sc.seed) + ")");
   StartCommand start(o.lockstep);
   exec.start_thread();
-  const pid_t launcher = spawn_logged(s.launch_argv, s.log);
+  const pid_t launcher = o.attach ? -1 : spawn_logged(s.launch_argv, s.log);
   MissionResult r;
   auto prev_sigint = std::signal(SIGINT, [](int) { g_interrupted = true; });
   FaultInjector fault(o.fault, launcher, s.report);
@@ -783,7 +835,7 @@ MissionResult run_mission(const MissionOptions& o) {
     if (r.reason.empty()) r.reason = "the launch ended early (exit " + std::to_string(*launcher_exit) + ")";
     std::fprintf(stderr, "mission: the launch ended before the mission did; last lines of %s:\n%s", s.log.c_str(),
                  tail_of(s.log, 15).c_str());
-  } else {
+  } else if (launcher > 0) {
     bringup::stop_child(launcher, SIGINT, 25);  // the launcher shuts its processes down
   }
   collect_result(watch, start, s.report, r, bt);
@@ -799,7 +851,7 @@ int mission_run(Args& a) {
   o.scenario = a.option("--scenario").value_or("");
   if (o.scenario.empty())
     throw Error("usage: dockline mission run --scenario FILE [--seed N] [--open-loop] [--speed X] [--sonar sim|oculus] "
-                "[--full-frames] [--fault SPEC] [--report DIR] [--dry-run]");
+                "[--full-frames] [--fault SPEC] [--report DIR] [--dry-run] [--attach] [--radio-file F]");
   if (auto s = a.option("--seed")) o.seed = static_cast<uint64_t>(std::stoull(*s));
   o.lockstep = !a.flag("--open-loop");
   o.speed = a.number("--speed", o.lockstep ? 0.0 : 2.0, 0, 100);
@@ -811,6 +863,9 @@ int mission_run(Args& a) {
   o.sonar = a.option("--sonar").value_or("sim");
   o.hardware_roi = !a.flag("--full-frames");
   if (auto f = a.option("--fault")) o.fault = parse_fault(*f);
+  o.attach = a.flag("--attach");
+  o.radio_file = a.option("--radio-file").value_or("");
+  if (o.attach && o.fault) throw Error("--fault: faults are injected into processes this run launches, and --attach launches none");
   if (o.sonar != "sim" && o.sonar != "oculus") throw Error("--sonar: '" + o.sonar + "' is not a sonar backend of the SIL (sim or oculus)");
   a.no_more_options();
   MissionResult r = run_mission(o);

@@ -41,8 +41,9 @@ simulation
   scenario check FILE                validate a scenario file (file:line: key: what is wrong)
 
 mission (SIL)
-  mission run --scenario F [--seed N] [--speed X] [--report DIR] [--dry-run]
-                                     launch the simulated system, dock once, report (last line key=value)
+  mission run --scenario F [--seed N] [--speed X] [--report DIR] [--dry-run] [--attach] [--radio-file F]
+                                     launch the simulated system, dock once, report (last line key=value);
+                                     --attach: judge a system launched elsewhere (tools/systest.sh)
   mission montecarlo --scenario F --runs N --seed S [--jobs J] [--speed X] [--report DIR]
                     [--shard K/N] [--rerun SEED] [--dry-run]
                                      randomised missions around the scenario, docking statistics

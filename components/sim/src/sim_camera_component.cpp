@@ -5,6 +5,8 @@
 // BayerBG8, BayerGB8, BayerGR8 (a colour rendering as the mosaic that format names,
 // in phase with the client's region); RGB8, which Aravis's fake camera also lists, is
 // refused (black frames and an error in the log).
+#include <net/if.h>
+
 #include <arv.h>
 
 #include <array>
@@ -88,8 +90,9 @@ class SimCamera : public Component {
         .add_string("scenario", std::nullopt, "the scenario file the simulator runs").read_only()
         .add_string("calibration_file", std::nullopt, "OpenCV calibration YAML (config/calibration/manta_g917.yaml)")
         .read_only()
-        .add_string("interface", "lo", "network interface the camera serves on (only 'lo' in SIL)")
-        .choices({"lo"})
+        .add_string("interface", "lo",
+                    "network interface the camera serves on: lo in SIL on one host; across hosts the vehicle's "
+                    "cable network (docker/compose.yaml), never one that leaves the test")
         .read_only()
         .add_string("serial", "DL-SIM-FLC", "serial number the camera reports (at most 15 characters)").read_only()
         .add_double("render_rate", 4.0, "Hz", "frames rendered per simulated second").range(0.1, 60)
@@ -106,6 +109,8 @@ class SimCamera : public Component {
     frame_ = cv::Mat(in_.height, in_.width, CV_8UC1, cv::Scalar(0));
     if (ctx.params().get<std::string>("serial").size() > 15)
       throw Error("serial '" + ctx.params().get<std::string>("serial") + "' is longer than GigE Vision's 15 characters");
+    if (if_nametoindex(ctx.params().get<std::string>("interface").c_str()) == 0)
+      throw Error("interface '" + ctx.params().get<std::string>("interface") + "': no such network interface here");
     gv_ = arv_gv_fake_camera_new(ctx.params().get<std::string>("interface").c_str(),
                                  ctx.params().get<std::string>("serial").c_str());
     if (!gv_ || !arv_gv_fake_camera_is_running(gv_) || !arv_gv_fake_camera_get_fake_camera(gv_)) {

@@ -1,0 +1,182 @@
+#!/usr/bin/env bash
+# The system test across hosts: the default SIL mission with the world, the vehicle, the
+# dock and the operator in containers of their own (docker/compose.yaml), DDS Security
+# enforced, the vehicle's WiFi cut while it is submerged, the dock's WiFi cut for a while
+# mid-mission, the operator's commands over a lossy WiFi, and two who may not command the
+# winch trying to (an intruder without certificates, a writer in the vehicle's enclave).
+#   tools/systest.sh [--scenario F] [--keep]      (root; builds first if needed)
+# Last line: systest result=<the mission's verdict> hosts=<n> ... (README "System test across hosts").
+# Exit 0 when the mission docked and every check held, 1 when not, 77 when this machine
+# cannot run containers (no podman or docker, not root), 2 for a usage error.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$PWD
+scenario=config/scenarios/default.yaml
+keep=0
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --scenario) scenario=$2; shift 2 ;;
+    --keep) keep=1; shift ;;
+    *) echo "usage: tools/systest.sh [--scenario F] [--keep]" >&2; exit 2 ;;
+  esac
+done
+[ "$(id -u)" = 0 ] || { echo "systest: skipped: needs root (podman as root, nsenter, ip)" >&2; exit 77; }
+t0=$(date +%s)
+
+# Container tools from Debian, idempotently (podman with runc; debootstrap for the base).
+if ! command -v docker >/dev/null 2>&1; then
+  need=()
+  for p in podman runc debootstrap iproute2 util-linux python3-yaml; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || need+=("$p")
+  done
+  if [ ${#need[@]} -gt 0 ]; then
+    echo "systest: installing ${need[*]}"
+    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${need[@]}" >/dev/null
+  fi
+fi
+[ -x build/bin/dockline ] || tools/build.sh
+
+run=$(mktemp -d /tmp/dockline-systest.XXXXXX)
+if command -v podman >/dev/null 2>&1 && [ -z "${CONTAINERS_CONF:-}" ]; then
+  # This machine's podman needs runc, cgroupfs and no default ulimits (ENVIRONMENT.md).
+  export CONTAINERS_CONF="$run/containers.conf"
+  printf '[containers]\ndefault_ulimits = []\n[engine]\nruntime = "runc"\ncgroup_manager = "cgroupfs"\n' > "$CONTAINERS_CONF"
+fi
+engine=podman
+command -v podman >/dev/null 2>&1 || engine=docker
+# The runtime image from this checkout's build (the base is made once, without a registry).
+if ! tools/images.sh > "$run/images.log" 2>&1; then
+  tail -5 "$run/images.log" >&2
+  if ! $engine info >/dev/null 2>&1; then echo "systest: skipped: $engine does not work here (see above)" >&2; exit 77; fi
+  exit 1
+fi
+tail -1 "$run/images.log"
+
+compose=docker/compose.yaml
+export SYSTEST_RUN=$run
+cleanup() {
+  if [ "$keep" = 0 ]; then
+    python3 tools/compose.py down "$compose" >/dev/null 2>&1 || true
+    rm -rf "$run"
+  else
+    echo "systest: kept the containers and $run (tools/compose.py down $compose)" >&2
+  fi
+}
+trap cleanup EXIT
+
+# The operator's briefing and the derived scenario, as `mission run` would launch them.
+brief=$(build/bin/dockline mission run --scenario "$scenario" --dry-run --report "$run/brief")
+arg() { sed -n "s/.* $1:=\(\[[^]]*\]\|[^ ]*\).*/\1/p" <<<"$brief" | head -1; }
+export LAST_KNOWN_DOCK=$(arg last_known_dock) DOCK_DEPTH=$(arg dock_depth) DOCK_SET_DEPTH=$(arg dock_set_depth)
+[ -n "$LAST_KNOWN_DOCK" ] && [ -n "$DOCK_DEPTH" ] || { echo "systest: no briefing in: $brief" >&2; exit 1; }
+echo "systest: briefing last_known_dock=$LAST_KNOWN_DOCK dock_depth=$DOCK_DEPTH; dock holds $DOCK_SET_DEPTH m"
+
+# Per host: its Cyclone configuration and only its own enclave's credentials.
+python3 tools/compose.py configs "$compose" "$run" config/dds/vehicle-dock.xml
+build/bin/dockline security create_keystore "$run/keystore" > "$run/keystore.log"
+for h in world vehicle dock operator; do
+  mkdir -p "$run/$h/keystore/enclaves"
+  cp -rL "$run/keystore/enclaves/$h" "$run/$h/keystore/enclaves/"
+  cp -L "$run/keystore/enclaves/governance.p7s" "$run/$h/keystore/enclaves/"
+done
+cp "$run/brief/scenario.yaml" "$run/world/scenario.yaml"
+
+python3 tools/compose.py down "$compose" >/dev/null 2>&1 || true
+python3 tools/compose.py up "$compose"
+c() { python3 tools/compose.py name "$compose" "$1"; }
+W=$(c world) V=$(c vehicle) D=$(c dock) O=$(c operator) I=$(c intruder)
+link() { python3 tools/compose.py link "$compose" "$1" wifi "$2"; }
+
+# The judge: `mission run --attach` in the world's host (it alone may read the truth),
+# writing the radio's state by the scenario's comms model for the cut below.
+$engine exec -d "$W" sh -c "dockline mission run --attach --scenario /run/dockline/scenario.yaml --report /run/dockline/judge \
+  --radio-file /run/dockline/radio > /run/dockline/judge.log 2>&1"
+
+# The operator reaches the dock over WiFi (before the cut), then commands it over a link
+# that loses a fifth of its packets: each command repeats the dock's own state (it changes
+# nothing the mission needs) and names its client, which the dock logs when it applies it.
+status=$($engine exec "$O" dockline topic echo /dock/winch/status -n 1 --json --wait 120 2>"$run/op_status.err" | tail -1) ||
+  { cat "$run/op_status.err" >&2; echo "systest: the operator never heard the dock" >&2; exit 1; }
+cmd=$(python3 -c '
+import json, sys
+s = json.loads(sys.argv[1])
+print("{mode: 0, target_depth: %s, magnet_on: %s, beacon_on: %s, leds_on: %s, led_intensity: %s, client: CLIENT}" % (
+    sys.argv[2], str(s["magnet_on"]).lower(), str(s["beacon_on"]).lower(), str(s["leds_on"]).lower(), s["led_intensity"]))' \
+  "$status" "$DOCK_SET_DEPTH")
+lossy="file:///run/dockline/dds.xml,<Internal><Test><XmitLossiness>200</XmitLossiness></Test></Internal>"
+op_sent=0
+if $engine exec -e "CYCLONEDDS_URI=$lossy" "$O" dockline topic pub /dock/winch/command "${cmd/CLIENT/systest-operator}" \
+     --type WinchCommand --rate 10 -n 40 --wait 30 > "$run/op_pub.log" 2>&1; then
+  op_sent=$(sed -n 's/.*published \([0-9]*\).*/\1/p' "$run/op_pub.log" | tail -1)
+else
+  echo "systest: the operator's lossy commands: $(tail -2 "$run/op_pub.log")" >&2
+fi
+
+# The vehicle's enclave may not write the winch's command: refused where the writer is made.
+$engine exec -e ROS_SECURITY_ENCLAVE_OVERRIDE=/vehicle "$V" dockline topic pub /dock/winch/command \
+  "${cmd/CLIENT/systest-vehicle}" --type WinchCommand --rate 5 -n 10 --wait 5 > "$run/veh_pub.log" 2>&1 || true
+vehicle_refused=0
+grep -q "Not Allowed By Security" "$run/veh_pub.log" && vehicle_refused=1
+# The intruder: no certificates; what it sees of the system, and its commands sent anyway.
+$engine exec "$I" dockline topic list > "$run/intruder_list.log" 2>&1 || true
+intruder_seen=$(grep -c '^/' "$run/intruder_list.log" || true)
+# The same question from the operator, so that a zero above means something.
+$engine exec "$O" dockline topic list > "$run/operator_list.log" 2>&1 || true
+operator_seen=$(grep -c '^/' "$run/operator_list.log" || true)
+$engine exec "$I" dockline topic pub /dock/winch/command "${cmd/CLIENT/systest-intruder}" --type WinchCommand --rate 5 \
+  -n 10 --wait 5 > "$run/intruder_pub.log" 2>&1 || true
+
+# The mission: WiFi follows the radio; the dock's WiFi is cut for 30 s once the vehicle is
+# under water (the winch must hold depth on its own link to the firmware).
+cuts=0 radio=up dock_cut=0 dock_cut_at=0 down_since=0 down_s=0
+limit=$(( $(date +%s) + 1500 ))
+while ! grep -q '^mission result=' "$run/world/judge.log" 2>/dev/null; do
+  [ "$(date +%s)" -lt "$limit" ] || { echo "systest: no mission result within 25 min" >&2; break; }
+  now=$(date +%s)
+  want=$(cat "$run/world/radio" 2>/dev/null || echo up)
+  if [ "$want" != "$radio" ]; then
+    link vehicle "$want"
+    radio=$want
+    if [ "$want" = down ]; then cuts=$((cuts + 1)); down_since=$now; else down_s=$((down_s + now - down_since)); fi
+    echo "systest: $(date +%T) the vehicle's WiFi $want (the vehicle is $([ "$want" = down ] && echo submerged || echo at the surface))"
+  fi
+  if [ "$radio" = down ] && [ "$dock_cut" = 0 ] && [ $((now - down_since)) -ge 20 ]; then
+    link dock down; dock_cut=1; dock_cut_at=$now
+    echo "systest: $(date +%T) the dock's WiFi down for 30 s"
+  fi
+  if [ "$dock_cut" = 1 ] && [ $((now - dock_cut_at)) -ge 30 ]; then
+    link dock up; dock_cut=2
+    echo "systest: $(date +%T) the dock's WiFi up"
+  fi
+  sleep 0.5
+done
+[ "$dock_cut" = 1 ] && link dock up
+[ "$radio" = down ] && down_s=$((down_s + $(date +%s) - down_since))
+# After the cut the operator hears the dock again.
+operator_after=0
+$engine exec "$O" dockline topic echo /dock/winch/status -n 1 --json --wait 60 > "$run/op_after.log" 2>&1 && operator_after=1
+
+$engine logs "$D" > "$run/dock.log" 2>&1 || true
+op_applied=$(grep -c "command from systest-operator" "$run/dock.log" || true)
+unauthorised=$(grep -c "command from systest-vehicle\|command from systest-intruder" "$run/dock.log" || true)
+line=$(grep '^mission result=' "$run/world/judge.log" | tail -1 || true)
+if [ -z "$line" ]; then
+  echo "systest: the judge's last words:" >&2; tail -20 "$run/world/judge.log" >&2
+  for h in "$W" "$V" "$D"; do echo "--- $h" >&2; $engine logs --tail 15 "$h" >&2 || true; done
+fi
+grep '^mission: ' "$run/world/judge.log" || true
+field() { sed -n "s/.* $1=\([^ ]*\).*/\1/p" <<<" $line"; }
+# How well the winch held the component, from the truth (the judge's "mission: dock:" line).
+depths=$(sed -n 's/^mission: dock: .* truly between \([0-9.]*\) and \([0-9.]*\) m.*/\1 \2/p' "$run/world/judge.log")
+read -r dmin dmax <<<"${depths:-nan nan}"
+result=$(field result); result=${result:-none}
+# The hosts that took part and were still up at the end (the intruder is not counted).
+hosts=0
+for h in "$W" "$V" "$D" "$O"; do [ "$($engine inspect -f '{{.State.Running}}' "$h" 2>/dev/null)" = true ] && hosts=$((hosts + 1)); done
+echo "systest result=$result hosts=$hosts guidance=$(field guidance) truth=$(field truth) latched_by=$(field latched_by)" \
+  "time_s=$(field time_s) wifi_cuts=$cuts wifi_down_s=$down_s dock_wifi_cut_s=$([ "$dock_cut" -ge 1 ] && echo 30 || echo 0)" \
+  "dock_depth_min_m=$dmin dock_depth_max_m=$dmax operator_after_cut=$operator_after operator_cmds_sent=${op_sent:-0} operator_cmds_applied=$op_applied loss_pct=20" \
+  "vehicle_writer_refused=$vehicle_refused operator_seen_topics=$operator_seen intruder_seen_topics=$intruder_seen unauthorised_commands_applied=$unauthorised" \
+  "wall_s=$(( $(date +%s) - t0 ))"
+[ "$result" = docked ] && [ "$intruder_seen" = 0 ] && [ "$unauthorised" = 0 ] && [ "$vehicle_refused" = 1 ] &&
+  [ "$operator_after" = 1 ] && [ "${op_sent:-0}" = "$op_applied" ] && [ "$cuts" -ge 1 ] && [ "$operator_seen" -gt 0 ]
