@@ -188,6 +188,9 @@ endif()
 # The floors (ARCHITECTURE §9): no DDS outside core, the recorder's DDS part, introspection
 # and *_component glue; nothing of the simulator in a vehicle or dock component.
 add_test(NAME layout COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_layout.py ${CMAKE_SOURCE_DIR})
+# docker/compose.yaml's topology and the per-host Cyclone configurations tools/compose.py
+# makes of it (the containers themselves run in tools/systest.sh).
+add_test(NAME compose_config COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/systest/check_compose.py ${CMAKE_SOURCE_DIR})
 # Every component README's parameter table is its schema (`dockline component params TYPE`).
 add_test(NAME readme_params COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/readme/check_params.py
   $<TARGET_FILE:dockline> ${CMAKE_SOURCE_DIR})

@@ -44,17 +44,33 @@ if command -v podman >/dev/null 2>&1 && [ -z "${CONTAINERS_CONF:-}" ]; then
 fi
 engine=podman
 command -v podman >/dev/null 2>&1 || engine=docker
+# Whether this machine can run containers on a network of their own at all (a CI runner
+# inside a container may not): if not, the test is skipped (77), saying why.
+can_run_containers() {
+  $engine image inspect localhost/dockline-base:bookworm >/dev/null 2>&1 || return 0  # not built yet: images.sh will tell
+  $engine network rm -f dockline-systest-probe >/dev/null 2>&1 || true
+  $engine network create --internal dockline-systest-probe >/dev/null 2>&1 &&
+    $engine run --rm --network dockline-systest-probe --entrypoint true localhost/dockline-base:bookworm > "$run/probe.log" 2>&1
+  local rc=$?
+  $engine network rm -f dockline-systest-probe >/dev/null 2>&1 || true
+  return $rc
+}
 # The runtime image from this checkout's build (the base is made once, without a registry).
 if ! tools/images.sh > "$run/images.log" 2>&1; then
   tail -5 "$run/images.log" >&2
-  if ! $engine info >/dev/null 2>&1; then echo "systest: skipped: $engine does not work here (see above)" >&2; exit 77; fi
+  if grep -q "debootstrap\|chroot\|mount" "$run/images.log" || ! can_run_containers; then
+    echo "systest: skipped: $engine cannot build or run containers here (above; $run/probe.log)" >&2; exit 77
+  fi
   exit 1
 fi
 tail -1 "$run/images.log"
+can_run_containers || { cat "$run/probe.log" >&2; echo "systest: skipped: $engine cannot run a container on a network of its own here" >&2; exit 77; }
 
 compose=docker/compose.yaml
 export SYSTEST_RUN=$run
 cleanup() {
+  touch "$run/stop" 2>/dev/null || true
+  [ -n "${follower:-}" ] && kill "$follower" 2>/dev/null
   if [ "$keep" = 0 ]; then
     python3 tools/compose.py down "$compose" >/dev/null 2>&1 || true
     rm -rf "$run"
@@ -92,7 +108,26 @@ link() { python3 tools/compose.py link "$compose" "$1" wifi "$2"; }
 $engine exec -d "$W" sh -c "dockline mission run --attach --scenario /run/dockline/scenario.yaml --report /run/dockline/judge \
   --radio-file /run/dockline/radio > /run/dockline/judge.log 2>&1"
 
-# The operator reaches the dock over WiFi (before the cut), then commands it over a link
+# The radio: the vehicle's WiFi follows the judge's radio file from the first truth sample
+# on (the vehicle starts submerged); each change is logged with its wall time.
+: > "$run/radio.log"
+follow_radio() {
+  local radio=up want
+  while [ ! -e "$run/stop" ]; do
+    want=$(cat "$run/world/radio" 2>/dev/null || echo "$radio")
+    if [ "$want" != "$radio" ]; then
+      link vehicle "$want"
+      radio=$want
+      echo "$(date +%s) $want" >> "$run/radio.log"
+      echo "systest: $(date +%T) the vehicle's WiFi $want (the vehicle is $([ "$want" = down ] && echo submerged || echo at the surface))"
+    fi
+    sleep 0.2
+  done
+}
+follow_radio &
+follower=$!
+
+# The operator reaches the dock over WiFi, then commands it over a link
 # that loses a fifth of its packets: each command repeats the dock's own state (it changes
 # nothing the mission needs) and names its client, which the dock logs when it applies it.
 status=$($engine exec "$O" dockline topic echo /dock/winch/status -n 1 --json --wait 120 2>"$run/op_status.err" | tail -1) ||
@@ -126,32 +161,40 @@ operator_seen=$(grep -c '^/' "$run/operator_list.log" || true)
 $engine exec "$I" dockline topic pub /dock/winch/command "${cmd/CLIENT/systest-intruder}" --type WinchCommand --rate 5 \
   -n 10 --wait 5 > "$run/intruder_pub.log" 2>&1 || true
 
-# The mission: WiFi follows the radio; the dock's WiFi is cut for 30 s once the vehicle is
-# under water (the winch must hold depth on its own link to the firmware).
-cuts=0 radio=up dock_cut=0 dock_cut_at=0 down_since=0 down_s=0
+# The mission goes on meanwhile (the radio follower above cuts the vehicle's WiFi); the
+# dock's WiFi is cut for 30 s once the vehicle has been under water for 20 s (the winch
+# must hold depth on its own link to the firmware).
+dock_cut=0 dock_cut_at=0 dock_cut_s=0 heard=-
 limit=$(( $(date +%s) + 1500 ))
 while ! grep -q '^mission result=' "$run/world/judge.log" 2>/dev/null; do
   [ "$(date +%s)" -lt "$limit" ] || { echo "systest: no mission result within 25 min" >&2; break; }
   now=$(date +%s)
-  want=$(cat "$run/world/radio" 2>/dev/null || echo up)
-  if [ "$want" != "$radio" ]; then
-    link vehicle "$want"
-    radio=$want
-    if [ "$want" = down ]; then cuts=$((cuts + 1)); down_since=$now; else down_s=$((down_s + now - down_since)); fi
-    echo "systest: $(date +%T) the vehicle's WiFi $want (the vehicle is $([ "$want" = down ] && echo submerged || echo at the surface))"
+  down_since=$(awk '$2 == "down" { t = $1 } $2 == "up" { t = "" } END { print t }' "$run/radio.log")
+  # Under water the vehicle hears nothing of the dock (its enclave may read the dock's status).
+  if [ -n "$down_since" ] && [ "$heard" = - ] && [ $((now - down_since)) -ge 10 ]; then
+    heard=0
+    $engine exec "$V" dockline topic echo /dock/winch/status -n 1 --wait 5 > "$run/veh_hears.log" 2>&1 && heard=1
   fi
-  if [ "$radio" = down ] && [ "$dock_cut" = 0 ] && [ $((now - down_since)) -ge 20 ]; then
-    link dock down; dock_cut=1; dock_cut_at=$now
+  if [ -n "$down_since" ] && [ "$dock_cut" = 0 ] && [ $((now - down_since)) -ge 20 ]; then
+    link dock down; dock_cut=1; dock_cut_at=$(date +%s)
     echo "systest: $(date +%T) the dock's WiFi down for 30 s"
   fi
   if [ "$dock_cut" = 1 ] && [ $((now - dock_cut_at)) -ge 30 ]; then
-    link dock up; dock_cut=2
+    link dock up; dock_cut=2; dock_cut_s=$(( $(date +%s) - dock_cut_at ))
     echo "systest: $(date +%T) the dock's WiFi up"
   fi
   sleep 0.5
 done
-[ "$dock_cut" = 1 ] && link dock up
-[ "$radio" = down ] && down_s=$((down_s + $(date +%s) - down_since))
+[ "$dock_cut" = 1 ] && { link dock up; dock_cut_s=$(( $(date +%s) - dock_cut_at )); }
+touch "$run/stop"
+wait "$follower" || true
+# The radio's record: cuts, and seconds without WiFi (to the end of the mission).
+read -r cuts down_s < <(awk -v end="$(date +%s)" '$2 == "down" { n++; t = $1 } $2 == "up" && t { s += $1 - t; t = 0 }
+  END { if (t) s += end - t; print n + 0, s + 0 }' "$run/radio.log")
+# The test is over: the vehicle's WiFi back, and the same question now heard (the control).
+link vehicle up
+heard_after=0
+$engine exec "$V" dockline topic echo /dock/winch/status -n 1 --wait 30 > "$run/veh_hears_after.log" 2>&1 && heard_after=1
 # After the cut the operator hears the dock again.
 operator_after=0
 $engine exec "$O" dockline topic echo /dock/winch/status -n 1 --json --wait 60 > "$run/op_after.log" 2>&1 && operator_after=1
@@ -174,9 +217,9 @@ result=$(field result); result=${result:-none}
 hosts=0
 for h in "$W" "$V" "$D" "$O"; do [ "$($engine inspect -f '{{.State.Running}}' "$h" 2>/dev/null)" = true ] && hosts=$((hosts + 1)); done
 echo "systest result=$result hosts=$hosts guidance=$(field guidance) truth=$(field truth) latched_by=$(field latched_by)" \
-  "time_s=$(field time_s) wifi_cuts=$cuts wifi_down_s=$down_s dock_wifi_cut_s=$([ "$dock_cut" -ge 1 ] && echo 30 || echo 0)" \
-  "dock_depth_min_m=$dmin dock_depth_max_m=$dmax operator_after_cut=$operator_after operator_cmds_sent=${op_sent:-0} operator_cmds_applied=$op_applied loss_pct=20" \
+  "time_s=$(field time_s) wifi_cuts=$cuts wifi_down_s=$down_s dock_wifi_cut_s=$dock_cut_s" \
+  "vehicle_heard_dock_submerged=$heard vehicle_heard_dock_after=$heard_after dock_depth_min_m=$dmin dock_depth_max_m=$dmax operator_after_cut=$operator_after operator_cmds_sent=${op_sent:-0} operator_cmds_applied=$op_applied loss_pct=20" \
   "vehicle_writer_refused=$vehicle_refused operator_seen_topics=$operator_seen intruder_seen_topics=$intruder_seen unauthorised_commands_applied=$unauthorised" \
   "wall_s=$(( $(date +%s) - t0 ))"
 [ "$result" = docked ] && [ "$intruder_seen" = 0 ] && [ "$unauthorised" = 0 ] && [ "$vehicle_refused" = 1 ] &&
-  [ "$operator_after" = 1 ] && [ "${op_sent:-0}" = "$op_applied" ] && [ "$cuts" -ge 1 ] && [ "$operator_seen" -gt 0 ]
+  [ "$operator_after" = 1 ] && [ "${op_sent:-0}" = "$op_applied" ] && [ "$cuts" -ge 1 ] && [ "$operator_seen" -gt 0 ] && [ "$heard" = 0 ] && [ "$heard_after" = 1 ]

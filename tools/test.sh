@@ -30,6 +30,15 @@ tools/build.sh
 cd build
 ctest --output-on-failure -j "${DOCKLINE_TEST_JOBS:-2}" --timeout 300 "$@"
 cd ..
+# The system test across hosts (tools/systest.sh: the mission with world, vehicle, dock and
+# operator in containers, about 5 min; skipped, saying why, where containers cannot run).
+# DOCKLINE_SYSTEST=0 skips it.
+if [ "${DOCKLINE_SYSTEST:-1}" != "0" ]; then
+  rc=0
+  tools/systest.sh || rc=$?
+  if [ "$rc" = 77 ]; then echo "test: the system test across hosts was skipped (above)"
+  elif [ "$rc" != 0 ]; then echo "test: the system test across hosts failed (exit $rc)" >&2; exit "$rc"; fi
+fi
 # The libFuzzer targets (clang, ASan + UBSan) for a short, repeatable budget; longer runs:
 # tools/fuzz.sh --seconds 600. DOCKLINE_FUZZ_RUNS=0 skips them.
 if [ "${DOCKLINE_FUZZ_RUNS:-3000}" != "0" ]; then tools/fuzz.sh --runs "${DOCKLINE_FUZZ_RUNS:-3000}"; fi

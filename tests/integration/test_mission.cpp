@@ -76,7 +76,7 @@ TEST_CASE("a short SIL mission docks: guidance and the truth agree, gently, with
   const std::string report = dir.path() + "/report";
   // Lockstep (the default): as fast as the machine goes, the world waiting for everyone.
   Child c({dockline_bin(), "mission", "run", "--scenario", source_dir() + "/tests/data/mission_short.yaml", "--report",
-           report, "--timeout", "600"});
+           report, "--timeout", "600", "--radio-file", dir.path() + "/radio"});
   const auto exit_code = c.wait_exit(700);
   INFO(c.output());
   REQUIRE(exit_code == 0);
@@ -115,6 +115,13 @@ TEST_CASE("a short SIL mission docks: guidance and the truth agree, gently, with
   // What the software believed at the latch beside the truth (reported, not judged: the
   // EM terminal phase docks on the beacon, not on the fused estimate).
   CHECK(std::isfinite(j["final_estimate_error_m"].as<double>()));
+  // How well the winch held the component until the latch, from the truth.
+  const double dmin = j["dock_depth_min_m"].as<double>(), dmax = j["dock_depth_max_m"].as<double>();
+  CHECK(dmin <= dmax);
+  CHECK(dmax - dmin < 0.2);
+  CHECK_THAT(c.output(), Catch::Contains("mission: dock: the component (set to"));
+  // The radio by the comms model: the vehicle ended submerged (lifted, not surfaced).
+  CHECK(text_of(dir.path() + "/radio") == "down\n");
   cv::Mat img = cv::imread(report + "/trajectory.png");
   REQUIRE_FALSE(img.empty());
   CHECK(img.cols == 1400);
@@ -230,6 +237,20 @@ TEST_CASE("a scenario with a mistake stops the mission before anything starts", 
   Child c({dockline_bin(), "mission", "run", "--scenario", dir.path() + "/bad.yaml", "--report", dir.path() + "/r"});
   CHECK(c.wait_exit(60) == 2);
   CHECK_THAT(c.output(), Catch::Contains("bad.yaml:3") && Catch::Contains("depth"));
+}
+
+TEST_CASE("mission run --attach judges what runs elsewhere: nothing running is no result, and faults are refused",
+          "[mission]") {
+  TempDir dir;
+  // Its own domain and nothing launched: no guidance is heard, and the run says so.
+  Child c({dockline_bin(), "mission", "run", "--scenario", source_dir() + "/tests/data/mission_short.yaml", "--report",
+           dir.path() + "/r", "--attach", "--timeout", "5"});
+  CHECK(c.wait_exit(60) == 1);
+  CHECK_THAT(c.output(), Catch::Contains("mission result=failed") && Catch::Contains("no result within 5 s wall time"));
+  Child f({dockline_bin(), "mission", "run", "--scenario", source_dir() + "/tests/data/mission_short.yaml", "--report",
+           dir.path() + "/r2", "--attach", "--fault", "kill:/vehicle/sonar_driver@10"});
+  CHECK(f.wait_exit(30) == 2);
+  CHECK_THAT(f.output(), Catch::Contains("--attach launches none"));
 }
 
 TEST_CASE("guidance graph draws the state machine as PNG and as Graphviz text", "[mission][guidance]") {
