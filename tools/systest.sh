@@ -70,7 +70,7 @@ compose=docker/compose.yaml
 export SYSTEST_RUN=$run
 cleanup() {
   touch "$run/stop" 2>/dev/null || true
-  [ -n "${follower:-}" ] && kill "$follower" 2>/dev/null
+  [ -z "${follower:-}" ] || kill "$follower" 2>/dev/null || true
   if [ "$keep" = 0 ]; then
     python3 tools/compose.py down "$compose" >/dev/null 2>&1 || true
     rm -rf "$run"
@@ -127,20 +127,18 @@ follow_radio() {
 follow_radio &
 follower=$!
 
-# The operator reaches the dock over WiFi, then commands it over a link
-# that loses a fifth of its packets: each command repeats the dock's own state (it changes
-# nothing the mission needs) and names its client, which the dock logs when it applies it.
-status=$($engine exec "$O" dockline topic echo /dock/winch/status -n 1 --json --wait 120 2>"$run/op_status.err" | tail -1) ||
-  { cat "$run/op_status.err" >&2; echo "systest: the operator never heard the dock" >&2; exit 1; }
-cmd=$(python3 -c '
-import json, sys
-s = json.loads(sys.argv[1])
-print("{mode: 0, target_depth: %s, magnet_on: %s, beacon_on: %s, leds_on: %s, led_intensity: %s, client: CLIENT}" % (
-    sys.argv[2], str(s["magnet_on"]).lower(), str(s["beacon_on"]).lower(), str(s["leds_on"]).lower(), s["led_intensity"]))' \
-  "$status" "$DOCK_SET_DEPTH")
+# The operator reaches the dock over WiFi, then commands it over a link that loses a fifth
+# of its packets. Each command is what the dock's launch set up for the mission (hold the
+# set depth, magnet and beacon on, LEDs as launched: off; the simulated LEDs follow the
+# scenario), so that it changes nothing the mission needs, and names its client, which the
+# dock logs when it applies it. (Not the dock's reported state: early on it reports the
+# magnet off, and repeating that once left the vehicle nothing to latch onto.)
+timeout 180 $engine exec "$O" dockline topic echo /dock/health -n 1 --wait 120 > "$run/op_status.log" 2>&1 ||
+  { tail -5 "$run/op_status.log" >&2; echo "systest: the operator never heard the dock" >&2; exit 1; }
+cmd="{mode: 0, target_depth: $DOCK_SET_DEPTH, magnet_on: true, beacon_on: true, leds_on: false, led_intensity: 0.0, client: CLIENT}"
 lossy="file:///run/dockline/dds.xml,<Internal><Test><XmitLossiness>200</XmitLossiness></Test></Internal>"
 op_sent=0
-if $engine exec -e "CYCLONEDDS_URI=$lossy" "$O" dockline topic pub /dock/winch/command "${cmd/CLIENT/systest-operator}" \
+if timeout 180 $engine exec -e "CYCLONEDDS_URI=$lossy" "$O" dockline topic pub /dock/winch/command "${cmd/CLIENT/systest-operator}" \
      --type WinchCommand --rate 10 -n 40 --wait 30 > "$run/op_pub.log" 2>&1; then
   op_sent=$(sed -n 's/.*published \([0-9]*\).*/\1/p' "$run/op_pub.log" | tail -1)
 else
@@ -148,17 +146,17 @@ else
 fi
 
 # The vehicle's enclave may not write the winch's command: refused where the writer is made.
-$engine exec -e ROS_SECURITY_ENCLAVE_OVERRIDE=/vehicle "$V" dockline topic pub /dock/winch/command \
+timeout 120 $engine exec -e ROS_SECURITY_ENCLAVE_OVERRIDE=/vehicle "$V" dockline topic pub /dock/winch/command \
   "${cmd/CLIENT/systest-vehicle}" --type WinchCommand --rate 5 -n 10 --wait 5 > "$run/veh_pub.log" 2>&1 || true
 vehicle_refused=0
 grep -q "Not Allowed By Security" "$run/veh_pub.log" && vehicle_refused=1
 # The intruder: no certificates; what it sees of the system, and its commands sent anyway.
-$engine exec "$I" dockline topic list > "$run/intruder_list.log" 2>&1 || true
+timeout 60 $engine exec "$I" dockline topic list > "$run/intruder_list.log" 2>&1 || true
 intruder_seen=$(grep -c '^/' "$run/intruder_list.log" || true)
 # The same question from the operator, so that a zero above means something.
-$engine exec "$O" dockline topic list > "$run/operator_list.log" 2>&1 || true
+timeout 60 $engine exec "$O" dockline topic list > "$run/operator_list.log" 2>&1 || true
 operator_seen=$(grep -c '^/' "$run/operator_list.log" || true)
-$engine exec "$I" dockline topic pub /dock/winch/command "${cmd/CLIENT/systest-intruder}" --type WinchCommand --rate 5 \
+timeout 60 $engine exec "$I" dockline topic pub /dock/winch/command "${cmd/CLIENT/systest-intruder}" --type WinchCommand --rate 5 \
   -n 10 --wait 5 > "$run/intruder_pub.log" 2>&1 || true
 
 # The mission goes on meanwhile (the radio follower above cuts the vehicle's WiFi); the
@@ -170,10 +168,11 @@ while ! grep -q '^mission result=' "$run/world/judge.log" 2>/dev/null; do
   [ "$(date +%s)" -lt "$limit" ] || { echo "systest: no mission result within 25 min" >&2; break; }
   now=$(date +%s)
   down_since=$(awk '$2 == "down" { t = $1 } $2 == "up" { t = "" } END { print t }' "$run/radio.log")
-  # Under water the vehicle hears nothing of the dock (its enclave may read the dock's status).
+  # Under water the vehicle hears nothing of the dock (its enclave may read the dock's health:
+# latched, so a new reader gets the last one even after the simulated clock has stopped).
   if [ -n "$down_since" ] && [ "$heard" = - ] && [ $((now - down_since)) -ge 10 ]; then
     heard=0
-    $engine exec "$V" dockline topic echo /dock/winch/status -n 1 --wait 5 > "$run/veh_hears.log" 2>&1 && heard=1
+    timeout 60 $engine exec "$V" dockline topic echo /dock/health -n 1 --wait 5 > "$run/veh_hears.log" 2>&1 && heard=1
   fi
   if [ -n "$down_since" ] && [ "$dock_cut" = 0 ] && [ $((now - down_since)) -ge 20 ]; then
     link dock down; dock_cut=1; dock_cut_at=$(date +%s)
@@ -194,10 +193,10 @@ read -r cuts down_s < <(awk -v end="$(date +%s)" '$2 == "down" { n++; t = $1 } $
 # The test is over: the vehicle's WiFi back, and the same question now heard (the control).
 link vehicle up
 heard_after=0
-$engine exec "$V" dockline topic echo /dock/winch/status -n 1 --wait 30 > "$run/veh_hears_after.log" 2>&1 && heard_after=1
+timeout 90 $engine exec "$V" dockline topic echo /dock/health -n 1 --wait 30 > "$run/veh_hears_after.log" 2>&1 && heard_after=1
 # After the cut the operator hears the dock again.
 operator_after=0
-$engine exec "$O" dockline topic echo /dock/winch/status -n 1 --json --wait 60 > "$run/op_after.log" 2>&1 && operator_after=1
+timeout 90 $engine exec "$O" dockline topic echo /dock/health -n 1 --wait 60 > "$run/op_after.log" 2>&1 && operator_after=1
 
 $engine logs "$D" > "$run/dock.log" 2>&1 || true
 op_applied=$(grep -c "command from systest-operator" "$run/dock.log" || true)
@@ -208,6 +207,7 @@ if [ -z "$line" ]; then
   for h in "$W" "$V" "$D"; do echo "--- $h" >&2; $engine logs --tail 15 "$h" >&2 || true; done
 fi
 grep '^mission: ' "$run/world/judge.log" || true
+[ -n "$line" ] && echo "$line"
 field() { sed -n "s/.* $1=\([^ ]*\).*/\1/p" <<<" $line"; }
 # How well the winch held the component, from the truth (the judge's "mission: dock:" line).
 depths=$(sed -n 's/^mission: dock: .* truly between \([0-9.]*\) and \([0-9.]*\) m.*/\1 \2/p' "$run/world/judge.log")
@@ -221,5 +221,19 @@ echo "systest result=$result hosts=$hosts guidance=$(field guidance) truth=$(fie
   "vehicle_heard_dock_submerged=$heard vehicle_heard_dock_after=$heard_after dock_depth_min_m=$dmin dock_depth_max_m=$dmax operator_after_cut=$operator_after operator_cmds_sent=${op_sent:-0} operator_cmds_applied=$op_applied loss_pct=20" \
   "vehicle_writer_refused=$vehicle_refused operator_seen_topics=$operator_seen intruder_seen_topics=$intruder_seen unauthorised_commands_applied=$unauthorised" \
   "wall_s=$(( $(date +%s) - t0 ))"
-[ "$result" = docked ] && [ "$intruder_seen" = 0 ] && [ "$unauthorised" = 0 ] && [ "$vehicle_refused" = 1 ] &&
-  [ "$operator_after" = 1 ] && [ "${op_sent:-0}" = "$op_applied" ] && [ "$cuts" -ge 1 ] && [ "$operator_seen" -gt 0 ] && [ "$heard" = 0 ] && [ "$heard_after" = 1 ]
+# Every check, each failure named.
+failed=()
+[ "$result" = docked ] || failed+=("the mission: $result")
+[ "$cuts" -ge 1 ] || failed+=("the vehicle's WiFi was never cut")
+[ "$heard" = 0 ] || failed+=("the submerged vehicle heard the dock ($heard)")
+[ "$heard_after" = 1 ] || failed+=("the vehicle did not hear the dock with its WiFi back")
+[ "$operator_after" = 1 ] || failed+=("the operator did not hear the dock after the cut")
+[ "${op_sent:-0}" = 40 ] && [ "$op_applied" = 40 ] || failed+=("operator commands: ${op_sent:-0} sent, $op_applied applied of 40")
+[ "$vehicle_refused" = 1 ] || failed+=("the vehicle's enclave was not refused the winch's command")
+[ "$operator_seen" -gt 0 ] || failed+=("the operator saw no topic")
+[ "$intruder_seen" = 0 ] || failed+=("the intruder saw $intruder_seen topics")
+[ "$unauthorised" = 0 ] || failed+=("$unauthorised unauthorised commands applied")
+if [ ${#failed[@]} -gt 0 ]; then
+  printf 'systest: FAILED: %s\n' "${failed[@]}" >&2
+  exit 1
+fi

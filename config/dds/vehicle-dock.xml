@@ -12,6 +12,11 @@
   Pinning the interface keeps Cyclone from choosing a second NIC (a USB modem,
   a docker bridge) and announcing unreachable addresses.
 
+  Pin one interface, the link: with two, Cyclone 0.10 announces both addresses and may
+  send to the one the other computer cannot reach (docker/compose.yaml's multi-homed
+  test hosts need host routes for it). tools/compose.py makes the system test's per-host
+  files from this one (Interfaces and Peers replaced, the rest kept).
+
   Run each computer with CYCLONEDDS_URI=file:///path/to/this/file.xml and the
   same ROS_DOMAIN_ID. Large samples (camera frames) should not cross the link:
   record them on the vehicle (dockline record runs as a component there).
