@@ -10,7 +10,6 @@
 # cannot run containers (no podman or docker, not root), 2 for a usage error.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-root=$PWD
 scenario=config/scenarios/default.yaml
 keep=0
 while [ $# -gt 0 ]; do
@@ -37,6 +36,19 @@ fi
 [ -x build/bin/dockline ] || tools/build.sh
 
 run=$(mktemp -d /tmp/dockline-systest.XXXXXX)
+compose=docker/compose.yaml
+export SYSTEST_RUN=$run
+cleanup() {
+  touch "$run/stop" 2>/dev/null || true
+  [ -z "${follower:-}" ] || kill "$follower" 2>/dev/null || true
+  if [ "$keep" = 0 ]; then
+    python3 tools/compose.py down "$compose" >/dev/null 2>&1 || true
+    rm -rf "$run"
+  else
+    echo "systest: kept the containers and $run (tools/compose.py down $compose)" >&2
+  fi
+}
+trap cleanup EXIT
 if command -v podman >/dev/null 2>&1 && [ -z "${CONTAINERS_CONF:-}" ]; then
   # This machine's podman needs runc, cgroupfs and no default ulimits (ENVIRONMENT.md).
   export CONTAINERS_CONF="$run/containers.conf"
@@ -66,19 +78,6 @@ fi
 tail -1 "$run/images.log"
 can_run_containers || { cat "$run/probe.log" >&2; echo "systest: skipped: $engine cannot run a container on a network of its own here" >&2; exit 77; }
 
-compose=docker/compose.yaml
-export SYSTEST_RUN=$run
-cleanup() {
-  touch "$run/stop" 2>/dev/null || true
-  [ -z "${follower:-}" ] || kill "$follower" 2>/dev/null || true
-  if [ "$keep" = 0 ]; then
-    python3 tools/compose.py down "$compose" >/dev/null 2>&1 || true
-    rm -rf "$run"
-  else
-    echo "systest: kept the containers and $run (tools/compose.py down $compose)" >&2
-  fi
-}
-trap cleanup EXIT
 
 # The operator's briefing and the derived scenario, as `mission run` would launch them.
 brief=$(build/bin/dockline mission run --scenario "$scenario" --dry-run --report "$run/brief")

@@ -535,14 +535,16 @@ bool mission_decided(MissionWatch& w, double duration_s, double& latched_since, 
   return false;
 }
 
-// The scenario's radio (comms.surface_depth) as a file that says "up" or "down", replaced
-// atomically on each change (a reader never sees half a word).
+// The scenario's radio (comms.dock_to_vehicle: always, never, or shallower than
+// comms.surface_depth) as a file that says "up" or "down", replaced atomically on each
+// change (a reader never sees half a word).
 class RadioFile {
  public:
-  RadioFile(std::string path, double surface_depth) : path_(std::move(path)), surface_(surface_depth) {}
+  RadioFile(std::string path, const sim::Scenario& sc)
+      : path_(std::move(path)), mode_(sc.comms_dock_to_vehicle), surface_(sc.comms_surface_depth) {}
   void step(double vehicle_depth) {
     if (path_.empty()) return;
-    const bool up = vehicle_depth < surface_;
+    const bool up = mode_ == "always" || (mode_ == "surface" && vehicle_depth < surface_);
     if (known_ && up == up_) return;
     known_ = true;
     up_ = up;
@@ -556,7 +558,7 @@ class RadioFile {
   }
 
  private:
-  std::string path_;
+  std::string path_, mode_;
   double surface_;
   bool known_ = false, up_ = false;
 };
@@ -573,7 +575,7 @@ std::optional<int> monitor_mission(const MissionOptions& o, const MissionSetup& 
   const double wall_limit = o.timeout_s > 0 ? o.timeout_s : s.sc.duration_s / pace * 3 + 120;
   const bool tty = isatty(2);
   double last_print = -1, latched_since = NAN;
-  RadioFile radio(o.radio_file, s.sc.comms_surface_depth);
+  RadioFile radio(o.radio_file, s.sc);
   std::optional<int> launcher_exit;
   for (;;) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -865,6 +867,10 @@ int mission_run(Args& a) {
   if (auto f = a.option("--fault")) o.fault = parse_fault(*f);
   o.attach = a.flag("--attach");
   o.radio_file = a.option("--radio-file").value_or("");
+  if (!o.radio_file.empty()) {
+    const fs::path dir = fs::absolute(o.radio_file).parent_path();
+    if (!fs::is_directory(dir)) throw Error("--radio-file: no folder " + dir.string() + " to write " + o.radio_file + " in");
+  }
   if (o.attach && o.fault) throw Error("--fault: faults are injected into processes this run launches, and --attach launches none");
   if (o.sonar != "sim" && o.sonar != "oculus") throw Error("--sonar: '" + o.sonar + "' is not a sonar backend of the SIL (sim or oculus)");
   a.no_more_options();
