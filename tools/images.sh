@@ -6,7 +6,7 @@
 #   tools/images.sh [--rebuild-base]      -> localhost/dockline-base:bookworm, localhost/dockline:dev
 # Needs root (debootstrap, chroot, podman as root). podman settings this machine needs
 # (../shared/design/ENVIRONMENT.md): runc, cgroupfs, no default ulimits; set here through a
-# containers.conf unless CONTAINERS_CONF names one.
+# docker/containers.conf unless CONTAINERS_CONF names another.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
@@ -19,10 +19,7 @@ trap 'umount "$work/rootfs/proc" 2>/dev/null || true; rm -rf "$work"' EXIT
 
 if command -v podman >/dev/null 2>&1; then
   engine=podman
-  if [ -z "${CONTAINERS_CONF:-}" ]; then
-    export CONTAINERS_CONF="$work/containers.conf"
-    printf '[containers]\ndefault_ulimits = []\n[engine]\nruntime = "runc"\ncgroup_manager = "cgroupfs"\n' > "$CONTAINERS_CONF"
-  fi
+  export CONTAINERS_CONF="${CONTAINERS_CONF:-$root/docker/containers.conf}"
 elif command -v docker >/dev/null 2>&1; then
   engine=docker
 else

@@ -49,11 +49,8 @@ cleanup() {
   fi
 }
 trap cleanup EXIT
-if command -v podman >/dev/null 2>&1 && [ -z "${CONTAINERS_CONF:-}" ]; then
-  # This machine's podman needs runc, cgroupfs and no default ulimits (ENVIRONMENT.md).
-  export CONTAINERS_CONF="$run/containers.conf"
-  printf '[containers]\ndefault_ulimits = []\n[engine]\nruntime = "runc"\ncgroup_manager = "cgroupfs"\n' > "$CONTAINERS_CONF"
-fi
+# This machine's podman needs runc, cgroupfs and no default ulimits (docker/containers.conf).
+export CONTAINERS_CONF="${CONTAINERS_CONF:-$PWD/docker/containers.conf}"
 engine=podman
 command -v podman >/dev/null 2>&1 || engine=docker
 # Whether this machine can run containers on a network of their own at all (a CI runner

@@ -594,7 +594,7 @@ std::optional<int> monitor_mission(const MissionOptions& o, const MissionSetup& 
       break;
     }
     fault.step(w, wall());
-    if (!o.radio_file.empty() && !w.depth_rows.empty()) radio.step(w.depth_rows.back().second);
+    if (!w.depth_rows.empty()) radio.step(w.depth_rows.back().second);
     if (!o.quiet && wall() - last_print >= (tty ? 0.5 : 5.0)) {
       last_print = wall();
       std::fprintf(stderr, "%s[%-16s] sim %6.1f s  distance to dock %6.2f m  retries %d%s", tty ? "\r" : "",
